@@ -1,0 +1,245 @@
+"""Fair tuning of the baseline controllers (ntsm, ivf, fls; ctc for reference).
+
+Protocol (the same for every baseline):
+
+* Plant: paper-2dof, 20 s, θ_d = 2 sin(0.5πt) on both joints, semi-implicit Euler,
+  10 sub-steps, L = 1 ms, ideal acceleration sensing, start on the reference.
+* Scenarios: the paper's three, fv = fc ∈ {0, 50, 100} on both joints.
+* Shared TDE gains fixed at the paper's values for every TDE controller:
+  M̄ = 0.15 (and k1 = 10, k2 = 70 where the law has them); only each controller's
+  third-element parameters are searched, over the grids below.
+* Criterion: mean over joints and scenarios of the RMS error over the last three
+  reference cycles (t ∈ [8, 20) s, the project's metrics window).
+* Constraints: no divergence (SimulationDivergedError or non-finite state) and no
+  extra chattering: mean|Δu| ≤ 2 × TDC's, for every joint in every scenario.
+* NTSM has five parameters, so its search has two stages: (γ, α, K1) with K2 = 0,
+  then (K2, ρ) around the three best feasible stage-1 points.
+* CTC is not tuned (it shares k1, k2 with TDC); it is listed, with ε = model_error,
+  to show what a perfect rigid-body model buys and what friction costs.
+
+Run: ``PYTHONPATH=. python benchmarks/tune_baselines.py [--processes 2] [--quick]
+[--json out.json]``. It prints one table per controller (best first) and a summary.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import math
+import multiprocessing
+import time
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from fcc_pin.config import load_config
+from fcc_pin.controllers import CONTROLLERS, make_controller
+from fcc_pin.errors import SimulationDivergedError
+from fcc_pin.metrics import compute_metrics
+from fcc_pin.robot import load_robot_from_config
+from fcc_pin.simulation import simulate
+
+SCENARIOS = (0.0, 50.0, 100.0)
+"""fv = fc (N·m·s/rad and N·m) of the paper's three friction scenarios."""
+
+BASE = [
+    "robot.name=paper-2dof",
+    "sim.duration=20.0",
+    "sim.period=0.001",
+    "sim.substeps=10",
+    "plant.integrator=semi-implicit-euler",
+    "sensing.acceleration=ideal",
+    "initial.mode=reference",
+    "metrics.window_periods=3",
+]
+CHATTER_FACTOR = 2.0
+"""Allowed mean|Δu| relative to TDC's, per joint and scenario."""
+
+GRIDS: dict[str, dict[str, Sequence[float]]] = {
+    "ivf": {"Gamma": (0.5, 1, 2, 3, 5, 7, 10, 12, 15, 20, 30)},
+    "fls": {
+        "kappa": (30, 100, 300, 1000, 1500, 2000, 3000),
+        "s_max": (0.01, 0.03, 0.1, 0.3, 1.0),
+    },
+    "ntsm": {  # stage 1; stage 2 adds K2 x rho around the best three
+        "gamma": (1.1, 1.3, 1.5, 1.7),
+        "alpha": (0.001, 0.003, 0.01, 0.03, 0.1, 0.3),
+        "K1": (300, 1000, 3000, 10000, 30000),
+        "K2": (0.0,),
+        "rho": (0.5,),
+    },
+}
+NTSM_STAGE2 = {"K2": (30, 100, 300, 1000, 3000, 10000), "rho": (0.3, 0.5, 0.7, 0.9)}
+QUICK = {
+    "ivf": {"Gamma": (2, 10, 20)},
+    "fls": {"kappa": (300, 1000), "s_max": (0.1, 1.0)},
+    "ntsm": {"gamma": (1.1, 1.5), "alpha": (0.001, 0.3), "K1": (3000, 10000),
+             "K2": (0.0,), "rho": (0.5,)},
+}  # fmt: skip
+QUICK_STAGE2 = {"K2": (100, 1000), "rho": (0.5,)}
+
+_ROBOT: Any = None
+
+
+def evaluate(job: tuple[str, dict[str, float]]) -> dict[str, Any]:
+    """Run one parameter set in every scenario; return per-scenario metrics."""
+    global _ROBOT
+    name, params = job
+    rows = []
+    for f in SCENARIOS:
+        overrides = [*BASE, f"controller.name={name}", f"plant.friction.fv={f}",
+                     f"plant.friction.fc={f}"]  # fmt: skip
+        overrides += [f"controller.{k}={v}" for k, v in params.items()]
+        config = load_config(None, overrides)
+        if _ROBOT is None:
+            _ROBOT = load_robot_from_config(config.robot)
+        controller = make_controller(
+            config.controller, _ROBOT.n_joints, config.sim.period, model=_ROBOT.model.copy()
+        )
+        try:
+            result = simulate(config, robot=_ROBOT, controller=controller)
+        except SimulationDivergedError as exc:
+            rows.append({"friction": f, "diverged": f"t = {exc.time:.3f} s"})
+            continue
+        m = compute_metrics(result)
+        finite = all(math.isfinite(x) for x in m.RMS + m.mean_du)
+        rows.append({
+            "friction": f, "diverged": "" if finite else "non-finite", "RMS": m.RMS,
+            "MAV": m.MAV, "mean_du": m.mean_du, "max_u": m.max_u,
+            "saturated": int(np.sum(result.saturation_count)),
+        })  # fmt: skip
+    return {"controller": name, "params": params, "scenarios": rows}
+
+
+def judge(entry: dict[str, Any], reference: dict[str, Any]) -> dict[str, Any]:
+    """Add the criterion, the chattering ratio and feasibility to an evaluated entry."""
+    rows = entry["scenarios"]
+    if any(r["diverged"] for r in rows):
+        entry.update(score=math.inf, du_ratio=math.inf, feasible=False, why="diverged")
+        return entry
+    ratios = [
+        du / ref_du
+        for r, ref in zip(rows, reference["scenarios"])
+        for du, ref_du in zip(r["mean_du"], ref["mean_du"])
+    ]
+    entry["score"] = float(np.mean([r["RMS"] for r in rows]))
+    entry["du_ratio"] = float(max(ratios))
+    entry["feasible"] = entry["du_ratio"] <= CHATTER_FACTOR
+    entry["why"] = "" if entry["feasible"] else f"chatter {entry['du_ratio']:.1f}x"
+    return entry
+
+
+def grid(space: dict[str, Sequence[float]]) -> list[dict[str, float]]:
+    """All combinations of a parameter grid."""
+    keys = list(space)
+    return [dict(zip(keys, values)) for values in itertools.product(*space.values())]
+
+
+def run_all(jobs: list[tuple[str, dict[str, float]]], pool: Any) -> list[dict[str, Any]]:
+    """Evaluate jobs in the pool, preserving order."""
+    return list(pool.map(evaluate, jobs, chunksize=1))
+
+
+def fmt_params(params: dict[str, float]) -> str:
+    """Compact 'k=v' rendering of a parameter set."""
+    return " ".join(f"{k}={v:g}" for k, v in params.items()) or "(defaults)"
+
+
+def print_table(title: str, entries: list[dict[str, Any]], limit: int | None = None) -> None:
+    """Print entries best first: criterion, per-scenario mean RMS, chattering ratio."""
+    entries = sorted(entries, key=lambda e: (not e["feasible"], e["score"]))
+    print(f"\n== {title} ({len(entries)} points; feasible first, then by criterion)")
+    head = f"{'parameters':44s} {'meanRMS':>9s} " + " ".join(
+        f"{'RMS f=' + format(f, 'g'):>10s}" for f in SCENARIOS
+    )
+    print(head + f" {'du/TDC':>7s}  status")
+    for e in entries[:limit]:
+        if math.isinf(e["score"]):
+            cells = " ".join(f"{'-':>10s}" for _ in SCENARIOS)
+            print(f"{fmt_params(e['params']):44s} {'-':>9s} {cells} {'-':>7s}  {e['why']}")
+            continue
+        cells = " ".join(f"{np.mean(r['RMS']):10.3e}" for r in e["scenarios"])
+        status = "ok" if e["feasible"] else e["why"]
+        print(
+            f"{fmt_params(e['params']):44s} {e['score']:9.3e} {cells} {e['du_ratio']:7.2f}  {status}"
+        )
+    if limit is not None and len(entries) > limit:
+        print(f"... {len(entries) - limit} more")
+
+
+def best(entries: list[dict[str, Any]]) -> dict[str, Any] | None:
+    """The feasible entry with the lowest criterion."""
+    feasible = [e for e in entries if e["feasible"]]
+    return min(feasible, key=lambda e: e["score"]) if feasible else None
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Run the search and print the tables."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--processes", type=int, default=2)
+    parser.add_argument("--quick", action="store_true", help="tiny grids (smoke test)")
+    parser.add_argument("--json", help="write every evaluated point to this file")
+    parser.add_argument("--top", type=int, default=15, help="rows per table")
+    args = parser.parse_args(argv)
+    grids, stage2 = (QUICK, QUICK_STAGE2) if args.quick else (GRIDS, NTSM_STAGE2)
+
+    started = time.perf_counter()
+    everything: dict[str, list[dict[str, Any]]] = {}
+    with multiprocessing.get_context("fork").Pool(args.processes) as pool:
+        reference = evaluate(("tdc", {}))
+        ref_judged = judge(dict(reference), reference)
+        everything["tdc"] = [ref_judged]
+        fcc = judge(evaluate(("fcc", {})), reference)
+        everything["fcc"] = [fcc]
+        for name in ("ivf", "fls", "ntsm"):
+            entries = [judge(e, reference) for e in run_all(
+                [(name, p) for p in grid(grids[name])], pool)]  # fmt: skip
+            if name == "ntsm":
+                seeds = sorted((e for e in entries if e["feasible"]), key=lambda e: e["score"])
+                jobs = []
+                for seed in seeds[:3]:
+                    for extra in grid(stage2):
+                        jobs.append((name, {**seed["params"], **extra}))
+                entries += [judge(e, reference) for e in run_all(jobs, pool)]
+            everything[name] = entries
+        ctc_jobs = [("ctc", {"model_error": eps}) for eps in (0.0, 0.1, -0.1)]
+        everything["ctc"] = [judge(e, reference) for e in run_all(ctc_jobs, pool)]
+        # Reference point: what the winning FLS gain does as a plain TDC gain (k2 + κ).
+        fls_best = best(everything["fls"])
+        if fls_best is not None:
+            k2 = 70.0 + fls_best["params"]["kappa"]
+            everything["tdc (k2 = 70 + kappa*)"] = [judge(evaluate(("tdc", {"k2": k2})), reference)]
+
+    print(f"TDC reference (paper gains): {fmt_params({})}")
+    for r in reference["scenarios"]:
+        print(
+            f"  f={r['friction']:g}: RMS {np.round(r['RMS'], 6)} rad, "
+            f"mean|du| {np.round(r['mean_du'], 4)} N·m/sample"
+        )
+    for name, entries in everything.items():
+        print_table(name, entries, limit=args.top)
+
+    print("\n== chosen (feasible minimum of the criterion)")
+    for name, entries in everything.items():
+        choices = [best(entries)] if name in GRIDS else entries
+        for choice in choices:
+            if choice is None:
+                print(f"{name:24s} no feasible point")
+                continue
+            summary = CONTROLLERS[choice["controller"]].summary
+            print(
+                f"{name:24s} {fmt_params(choice['params']):36s} mean RMS {choice['score']:.3e}"
+                f" rad (×{choice['score'] / ref_judged['score']:.3f} of TDC), du/TDC ≤ "
+                f"{choice['du_ratio']:.2f}  [{summary}]"
+            )
+    print(f"\n{sum(len(v) for v in everything.values()) * len(SCENARIOS)} runs in "
+          f"{time.perf_counter() - started:.0f} s")  # fmt: skip
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as fh:
+            json.dump(everything, fh, indent=1, default=float)
+
+
+if __name__ == "__main__":
+    main()

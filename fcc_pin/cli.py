@@ -1,0 +1,146 @@
+"""Command line: ``fcc-pin reproduce | simulate | check-model``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+import time
+from collections.abc import Sequence
+
+from fcc_pin import __version__
+from fcc_pin.config import config_to_dict, load_config
+from fcc_pin.errors import FccPinError
+
+
+def _progress(message: str) -> None:
+    print(message, file=sys.stderr, flush=True)
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from fcc_pin.reproduce import (
+        commit_output,
+        format_table,
+        prepare_output,
+        run_reproduction,
+        write_reproduction,
+    )
+
+    base = load_config(args.config, args.set)
+    target, staging = prepare_output(args.out, args.force)
+    try:
+        started = time.perf_counter()
+        _progress(f"reproducing Sun, Liang & Wan (2023), Section 4 → {target}/")
+        reproduction = run_reproduction(base, progress=_progress)
+        write_reproduction(reproduction, staging)
+        commit_output(target, staging)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    print(format_table(reproduction))
+    print(f"\nwrote {target}/results.json and runs/ in {time.perf_counter() - started:.1f} s")
+    return 0
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from fcc_pin.metrics import compute_metrics
+    from fcc_pin.simulation import simulate
+
+    config = load_config(args.config, args.set)
+    result = simulate(config)
+    metrics = compute_metrics(result)
+    if args.save:
+        result.save(args.save)
+    if args.json:
+        payload = {
+            "metrics": metrics.to_dict(),
+            "info": result.info(),
+            "config": config_to_dict(config),
+        }
+        print(json.dumps(payload, indent=2))
+        return 0
+    print(
+        f"{result.robot_name}: {config.controller.name}, {config.plant.integrator}, "
+        f"L = {config.sim.period:g} s × {config.sim.substeps} sub-steps, "
+        f"{result.t.shape[0]} samples in {result.wall_time:.2f} s"
+    )
+    print(f"window {metrics.window[0]:.3f}–{metrics.window[1]:.3f} s")
+    print(f"{'joint':<20}{'MAV (rad)':>12}{'RMS (rad)':>12}{'Var (rad²)':>12}"
+          f"{'max|u| (N·m)':>14}{'mean|Δu|':>10}{'saturated':>10}")  # fmt: skip
+    for j, name in enumerate(result.joint_names):
+        print(
+            f"{name:<20}{metrics.MAV[j]:12.3e}{metrics.RMS[j]:12.3e}{metrics.Var[j]:12.3e}"
+            f"{metrics.max_u[j]:14.2f}{metrics.mean_du[j]:10.3f}"
+            f"{int(result.saturation_count[j]):10d}"
+        )
+    if args.save:
+        print(f"saved {args.save}/timeseries.npz and config.json")
+    return 0
+
+
+def _cmd_check_model(args: argparse.Namespace) -> int:
+    from fcc_pin.model_check import check_model
+
+    report = check_model(n_states=args.states, seed=args.seed)
+    if args.json:
+        print(json.dumps(report.to_dict(), indent=2))
+    else:
+        print(report.format_table())
+    return 0 if report.as_expected else 1
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``fcc-pin``."""
+    parser = argparse.ArgumentParser(
+        prog="fcc-pin",
+        description="Friction compensation control (TDE + adaptive fuzzy logic) with Pinocchio.",
+    )
+    parser.add_argument("--version", action="version", version=f"fcc-pin {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    def config_args(p: argparse.ArgumentParser) -> None:
+        p.add_argument("--config", metavar="FILE", help="TOML (or JSON) run configuration")
+        p.add_argument(
+            "--set",
+            metavar="KEY=VALUE",
+            action="append",
+            default=[],
+            help="override a config key, e.g. --set controller.eta=500 (repeatable)",
+        )
+
+    rep = sub.add_parser("reproduce", help="run the paper's three friction scenarios")
+    config_args(rep)
+    rep.add_argument("--out", default="results", metavar="DIR", help="output directory")
+    rep.add_argument("--force", action="store_true", help="replace an existing --out")
+    rep.set_defaults(func=_cmd_reproduce)
+
+    sim = sub.add_parser("simulate", help="run one simulation and print its metrics")
+    config_args(sim)
+    sim.add_argument("--json", action="store_true", help="print metrics + config as JSON")
+    sim.add_argument("--save", metavar="DIR", help="save time series and config into DIR")
+    sim.set_defaults(func=_cmd_simulate)
+
+    chk = sub.add_parser("check-model", help="closed form (eqs. 38-41) vs Pinocchio")
+    chk.add_argument("--states", type=int, default=1000, help="random states (default 1000)")
+    chk.add_argument("--seed", type=int, default=0, help="random seed")
+    chk.add_argument("--json", action="store_true", help="print the report as JSON")
+    chk.set_defaults(func=_cmd_check_model)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``fcc-pin`` console script."""
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args))
+    except FccPinError as exc:
+        print(f"fcc-pin: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("fcc-pin: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

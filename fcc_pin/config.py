@@ -1,0 +1,438 @@
+"""Typed run configuration: dataclasses, TOML/JSON loading, ``--set`` overrides, validation.
+
+A run is fully determined by one :class:`RunConfig` (and its ``sim.seed``). Configs
+are plain dataclasses; :func:`config_from_dict` builds one from a nested mapping and
+checks every key and value, raising :class:`~fcc_pin.errors.ConfigError` with a
+message that names the dotted key, the value and what was expected.
+
+Per-joint quantities are *vectors*: a scalar (applied to every joint) or a sequence
+with one entry per joint. Their length is checked against the robot when a run is
+built (:func:`per_joint`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import json
+import math
+import sys
+import types
+import typing
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal, Union
+
+import numpy as np
+
+from fcc_pin.controllers import CONTROLLERS, ControllerConfig
+from fcc_pin.errors import ConfigError
+from fcc_pin.vectors import Vector, ge0, gt0
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - exercised on Python 3.10 only
+    import tomli as tomllib
+
+
+
+@dataclass
+class RobotConfig:
+    """Which arm to simulate.
+
+    Attributes:
+        name: ``"paper-2dof"`` (the shipped arm of the paper) or a robot of
+            ``example-robot-data`` such as ``"ur5"`` or ``"panda"``.
+        urdf: Path of a URDF file; when given it takes precedence over ``name``.
+        package_dirs: Directories searched for ``package://`` mesh URIs.
+        locked_joints: Joint names held fixed at ``locked_positions`` (e.g. grippers).
+        locked_positions: Positions (rad or m) of the locked joints; empty means zero.
+        end_effector: Frame whose trail is drawn; empty picks the last frame.
+    """
+
+    name: str = "paper-2dof"
+    urdf: str | None = None
+    package_dirs: tuple[str, ...] = ()
+    locked_joints: tuple[str, ...] = ()
+    locked_positions: tuple[float, ...] = ()
+    end_effector: str = ""
+
+
+@dataclass
+class TrajectoryConfig:
+    """Desired joint trajectory ``q_d(t) = offset + amplitude·sin(2π·frequency·t + phase)``.
+
+    Attributes:
+        kind: Reference family; ``"sine"`` is the paper's.
+        amplitude: Amplitude per joint (rad).
+        frequency: Frequency per joint (Hz); the paper's 0.5π rad/s is 0.25 Hz.
+        offset: Offset per joint (rad).
+        phase: Phase per joint (rad).
+    """
+
+    kind: Literal["sine"] = "sine"
+    amplitude: Vector = 2.0
+    frequency: Vector = field(default=0.25, metadata=gt0("Hz"))
+    offset: Vector = 0.0
+    phase: Vector = 0.0
+
+
+@dataclass
+class FrictionConfig:
+    """Joint friction of eq. 41, ``F_i = fv_i·q̇_i + fc_i·sgn(q̇_i)``.
+
+    Attributes:
+        fv: Viscous coefficient per joint (N·m·s/rad).
+        fc: Coulomb level per joint (N·m).
+    """
+
+    fv: Vector = field(default=0.0, metadata=ge0("N·m·s/rad"))
+    fc: Vector = field(default=0.0, metadata=ge0("N·m"))
+
+
+@dataclass
+class PlantConfig:
+    """The simulated arm's physics beyond the rigid-body model.
+
+    Attributes:
+        friction: Joint friction.
+        integrator: ``"semi-implicit-euler"``, ``"rk4"`` or ``"sticking"`` (set-valued
+            Coulomb friction solved in the velocity update, so joints can stick).
+        external_torque: Constant external joint torque τ_d per joint (N·m), eq. 1.
+    """
+
+    friction: FrictionConfig = field(default_factory=FrictionConfig)
+    integrator: Literal["semi-implicit-euler", "rk4", "sticking"] = "semi-implicit-euler"
+    external_torque: Vector = 0.0
+
+
+@dataclass
+class SimConfig:
+    """Sampled-data loop timing.
+
+    Attributes:
+        period: Control period L (s); the torque is held over each period.
+        substeps: Plant integration sub-steps per period (h = L/substeps).
+        duration: Simulated time (s); the run has ``round(duration/period)`` samples.
+        seed: Seed of every random element of the run.
+        max_velocity: A joint speed above this (rad/s) counts as a runaway and stops
+            the run with an error.
+    """
+
+    period: float = field(default=1e-3, metadata=gt0("s"))
+    substeps: int = field(default=10, metadata={"ge": 1, "doc": "sub-steps"})
+    duration: float = field(default=20.0, metadata=gt0("s"))
+    seed: int = 0
+    max_velocity: float = field(default=1e3, metadata=gt0("rad/s"))
+
+
+@dataclass
+class SensingConfig:
+    """What the controller measures.
+
+    Attributes:
+        acceleration: Source of the TDE acceleration q̈_{k−1}: ``"ideal"`` (the plant's
+            true acceleration at the end of the last period) or ``"finite-difference"``
+            ((q_k − 2q_{k−1} + q_{k−2})/L² from sampled positions).
+    """
+
+    acceleration: Literal["ideal", "finite-difference"] = "ideal"
+
+
+@dataclass
+class InitialConfig:
+    """Initial state of the arm.
+
+    Attributes:
+        mode: ``"reference"`` starts on the reference (q = q_d(0), q̇ = q̇_d(0));
+            ``"rest"`` starts at q = q_d(0) with q̇ = 0.
+        q: Explicit initial position per joint (rad); overrides ``mode``'s position.
+        dq: Explicit initial velocity per joint (rad/s); overrides ``mode``'s velocity.
+    """
+
+    mode: Literal["reference", "rest"] = "reference"
+    q: Vector | None = None
+    dq: Vector | None = None
+
+
+@dataclass
+class MetricsConfig:
+    """How tracking errors are summarised.
+
+    Attributes:
+        window_periods: Metrics use the last this-many periods of the reference.
+    """
+
+    window_periods: float = field(default=3.0, metadata=gt0("periods"))
+
+
+@dataclass
+class RunConfig:
+    """Everything that determines one simulation run."""
+
+    robot: RobotConfig = field(default_factory=RobotConfig)
+    trajectory: TrajectoryConfig = field(default_factory=TrajectoryConfig)
+    plant: PlantConfig = field(default_factory=PlantConfig)
+    sim: SimConfig = field(default_factory=SimConfig)
+    sensing: SensingConfig = field(default_factory=SensingConfig)
+    controller: ControllerConfig = field(default_factory=lambda: CONTROLLERS["fcc"].config())
+    initial: InitialConfig = field(default_factory=InitialConfig)
+    metrics: MetricsConfig = field(default_factory=MetricsConfig)
+
+    @property
+    def n_steps(self) -> int:
+        """Number of control samples of the run."""
+        return int(round(self.sim.duration / self.sim.period))
+
+
+# ----------------------------------------------------------------------------- loading
+
+
+def _describe(value: Any) -> str:
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)  # quoted, control characters escaped
+    return repr(value)
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+
+
+def _convert(value: Any, tp: Any, key: str, meta: Mapping[str, Any]) -> Any:
+    """Convert ``value`` to annotation ``tp`` or raise a ConfigError naming ``key``."""
+    origin = typing.get_origin(tp)
+    if origin in (Union, types.UnionType):
+        options = tuple(o for o in typing.get_args(tp) if o is not type(None))
+        if len(options) < len(typing.get_args(tp)) and (value is None or value == "none"):
+            return None
+        if set(options) == {float, tuple[float, ...]}:  # a Vector: scalar or per joint
+            if _is_number(value):
+                return _convert(value, float, key, meta)
+            if isinstance(value, (list, tuple, np.ndarray)):
+                return _convert(value, tuple[float, ...], key, meta)
+            raise ConfigError(
+                f"{key} = {_describe(value)}: expected a number or a list of numbers "
+                "(one per joint)"
+            )
+        errors = []
+        for option in options:
+            try:
+                return _convert(value, option, key, meta)
+            except ConfigError as exc:
+                errors.append(exc)
+        raise errors[-1]
+    if origin is Literal:
+        choices = typing.get_args(tp)
+        if value not in choices:
+            close = difflib.get_close_matches(str(value), [str(c) for c in choices], n=1)
+            hint = f" (did you mean {_describe(close[0])}?)" if close else ""
+            raise ConfigError(
+                f"{key} = {_describe(value)}: expected one of "
+                f"{', '.join(_describe(c) for c in choices)}{hint}"
+            )
+        return value
+    if origin is tuple:
+        (item_tp, _ellipsis) = typing.get_args(tp)
+        if isinstance(value, (str, bytes)) or not isinstance(value, Sequence):
+            if isinstance(value, np.ndarray):
+                value = value.tolist()
+            else:
+                raise ConfigError(f"{key} = {_describe(value)}: expected a list")
+        return tuple(_convert(v, item_tp, f"{key}[{i}]", meta) for i, v in enumerate(value))
+    if tp is float:
+        if not _is_number(value):
+            raise ConfigError(f"{key} = {_describe(value)}: expected a number")
+        number = float(value)
+        if not math.isfinite(number):
+            raise ConfigError(f"{key} = {_describe(value)}: expected a finite number")
+        _check_bounds(number, key, meta)
+        return number
+    if tp is int:
+        if isinstance(value, float) and value.is_integer():
+            value = int(value)
+        if not isinstance(value, (int, np.integer)) or isinstance(value, bool):
+            raise ConfigError(f"{key} = {_describe(value)}: expected an integer")
+        _check_bounds(int(value), key, meta)
+        return int(value)
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{key} = {_describe(value)}: expected true or false")
+        return value
+    if tp is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{key} = {_describe(value)}: expected a string")
+        return value
+    if dataclasses.is_dataclass(tp):
+        return _build(tp, value, key)
+    raise TypeError(f"unsupported config annotation {tp!r} for {key}")  # pragma: no cover
+
+
+def _check_bounds(number: float, key: str, meta: Mapping[str, Any]) -> None:
+    unit = f" {meta['doc']}" if "doc" in meta else ""
+    if "gt" in meta and not number > meta["gt"]:
+        raise ConfigError(f"{key} = {number!r}: expected a value > {meta['gt']}{unit}")
+    if "ge" in meta and not number >= meta["ge"]:
+        raise ConfigError(f"{key} = {number!r}: expected a value >= {meta['ge']}{unit}")
+    if "le" in meta and not number <= meta["le"]:
+        raise ConfigError(f"{key} = {number!r}: expected a value <= {meta['le']}{unit}")
+
+
+def _build(cls: type, data: Any, prefix: str) -> Any:
+    """Build dataclass ``cls`` from mapping ``data``; unknown keys are errors."""
+    where = prefix or "the configuration"
+    if dataclasses.is_dataclass(data) and isinstance(data, cls):
+        data = config_to_dict(data)
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"{where} = {_describe(data)}: expected a table of keys")
+    if cls is ControllerConfig or (isinstance(cls, type) and issubclass(cls, ControllerConfig)):
+        cls = _controller_class(data, prefix)
+    hints = typing.get_type_hints(cls)
+    names = [f.name for f in dataclasses.fields(cls)]
+    for key in data:
+        if key not in names:
+            dotted = f"{prefix}.{key}" if prefix else str(key)
+            close = difflib.get_close_matches(str(key), names, n=1)
+            hint = f"; did you mean {prefix + '.' if prefix else ''}{close[0]}?" if close else ""
+            raise ConfigError(
+                f"unknown key {dotted}{hint} (known keys of {where}: {', '.join(names)})"
+            )
+    kwargs = {}
+    for f in dataclasses.fields(cls):
+        if f.name in data:
+            dotted = f"{prefix}.{f.name}" if prefix else f.name
+            kwargs[f.name] = _convert(data[f.name], hints[f.name], dotted, f.metadata)
+    return cls(**kwargs)
+
+
+def _controller_class(data: Mapping[str, Any], prefix: str) -> type:
+    name = data.get("name", "fcc")
+    if not isinstance(name, str) or name not in CONTROLLERS:
+        close = difflib.get_close_matches(str(name), list(CONTROLLERS), n=1)
+        hint = f" (did you mean {_describe(close[0])}?)" if close else ""
+        raise ConfigError(
+            f"{prefix}.name = {_describe(name)}: expected one of "
+            f"{', '.join(_describe(c) for c in CONTROLLERS)}{hint}"
+        )
+    return CONTROLLERS[name].config
+
+
+def config_from_dict(data: Mapping[str, Any]) -> RunConfig:
+    """Build a validated :class:`RunConfig` from a nested mapping.
+
+    Args:
+        data: Nested mapping of config sections (missing keys take defaults).
+
+    Returns:
+        The configuration.
+
+    Raises:
+        ConfigError: For an unknown key or a value of the wrong type or range.
+    """
+    return _build(RunConfig, data, "")
+
+
+def config_to_dict(config: Any) -> dict[str, Any]:
+    """Return a JSON-serialisable nested dict of a config dataclass (tuples become lists)."""
+
+    def plain(value: Any) -> Any:
+        if isinstance(value, tuple):
+            return [plain(v) for v in value]
+        if isinstance(value, dict):
+            return {k: plain(v) for k, v in value.items()}
+        return value
+
+    return plain(dataclasses.asdict(config))
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """Split a ``dotted.key=value`` override; the value is read as a TOML value.
+
+    Bare words that are not valid TOML (``rk4``, ``finite-difference``) are strings.
+
+    Raises:
+        ConfigError: When ``text`` has no ``=`` or an empty key.
+    """
+    key, sep, raw = text.partition("=")
+    key = key.strip()
+    if not sep or not key or any(not part for part in key.split(".")):
+        raise ConfigError(f"--set {text!r}: expected dotted.key=value, e.g. controller.eta=500")
+    raw = raw.strip()
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw
+    return key, value
+
+
+def apply_overrides(data: Mapping[str, Any], overrides: Sequence[str]) -> dict[str, Any]:
+    """Return a copy of nested mapping ``data`` with ``--set`` overrides applied.
+
+    Setting ``controller.name`` to another controller drops the previous controller's
+    keys that only it knows, so ``--set controller.name=tdc`` works on any base config.
+    """
+    result = json.loads(json.dumps(data))
+    for text in overrides:
+        key, value = parse_override(text)
+        parts = key.split(".")
+        node = result
+        for i, part in enumerate(parts[:-1]):
+            child = node.setdefault(part, {})
+            if not isinstance(child, dict):
+                raise ConfigError(
+                    f"--set {text!r}: {'.'.join(parts[: i + 1])} is a value, not a table"
+                )
+            node = child
+        if parts == ["controller", "name"] and node.get("name", value) != value:
+            new = CONTROLLERS.get(value) if isinstance(value, str) else None
+            known = {f.name for f in dataclasses.fields(new.config)} if new else set()
+            for old_key in [k for k in node if k not in known]:
+                del node[old_key]
+        node[parts[-1]] = value
+    return result
+
+
+def read_config_file(path: str | Path) -> dict[str, Any]:
+    """Read a TOML (or JSON, by extension) config file into a nested dict.
+
+    Raises:
+        ConfigError: When the file is missing or not valid TOML/JSON.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError(f"config file {str(path)!r}: cannot be read ({exc.strerror})") from None
+    try:
+        if path.suffix.lower() == ".json":
+            data = json.loads(text)
+            return data.get("config", data) if isinstance(data, dict) else data
+        return tomllib.loads(text)
+    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as exc:
+        raise ConfigError(f"config file {str(path)!r}: not valid TOML/JSON ({exc})") from None
+
+
+def load_config(path: str | Path | None = None, overrides: Sequence[str] = ()) -> RunConfig:
+    """Load a run config from an optional file plus ``--set`` overrides.
+
+    Args:
+        path: TOML or JSON file; ``None`` starts from the defaults.
+        overrides: ``dotted.key=value`` strings applied in order.
+
+    Returns:
+        The validated configuration.
+    """
+    data = read_config_file(path) if path is not None else {}
+    return config_from_dict(apply_overrides(data, overrides))
+
+
+def replace(config: RunConfig, **changes: Any) -> RunConfig:
+    """Return a validated copy of ``config`` with dotted-key changes.
+
+    Example: ``replace(cfg, **{"controller.eta": 100.0, "plant.friction.fv": 50.0})``.
+    """
+    overrides = [
+        f"{key}={'none' if value is None else json.dumps(value)}"
+        for key, value in changes.items()
+    ]
+    return config_from_dict(apply_overrides(config_to_dict(config), overrides))

@@ -1,0 +1,106 @@
+"""Friction compensation controller (FCC) of Sun, Liang and Wan (2023), eqs. 16–26.
+
+u = Ĥ + M̄·(q̈_d + (k1 + k2)·ė + k1·k2·e + f),  s = ė + k1·e,
+f_i = θ_iᵀψ(s_i) (adaptive fuzzy logic system), θ̇_i = η_i·s_i·ψ(s_i) (eq. 26),
+discretised with the control period: θ_{k+1} = θ_k + L·η·s_k·ψ(s_k).
+
+With η = 0 and θ(0) = 0 it is TDC bit for bit. With η = 0 and θ(0) set to rule
+outputs it is a fixed fuzzy TDE controller (TDE-FLS).
+
+The paper leaves the sets, η and θ(0) open; our defaults (five sets NB…PB with
+centres ±s_max·{0, ½, 1}) and their justification are in the README.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numba
+import numpy as np
+
+from fcc_pin.controllers.base import DQ, DQ_D, Q_D, Controller, Q
+from fcc_pin.controllers.tde import TdeConfig, TdeGains, desired_error_dynamics, tde_estimate
+from fcc_pin.fuzzy import FuzzyPartition, basis_into, uniform_partition
+from fcc_pin.vectors import Vector, ge0, gt0, per_joint
+
+
+@dataclass
+class FCCConfig(TdeConfig):
+    """FCC parameters (paper: M̄ = 0.15, k1 = 10, k2 = 70; the rest is our choice).
+
+    Attributes:
+        eta: Adaptation rate η per joint (rad/s³ per unit s, i.e. 1/s² · 1/(rad/s)).
+        s_max: Outermost fuzzy-set centre per joint (rad/s, the unit of s).
+        n_sets: Number of fuzzy sets per joint.
+        width: Set width as a fraction of the centre spacing.
+        theta0: Initial rule outputs θ(0) (rad/s²): one value for all sets, or one per
+            set (shared by all joints).
+    """
+
+    name: Literal["fcc"] = "fcc"
+    eta: Vector = field(default=2000.0, metadata=ge0("1/s²"))
+    s_max: Vector = field(default=0.2, metadata=gt0("rad/s"))
+    n_sets: int = field(default=5, metadata={"ge": 1, "doc": "sets"})
+    width: float = field(default=1.0, metadata=gt0("× spacing"))
+    theta0: Vector = 0.0
+
+
+@numba.njit(cache=True)
+def _fcc_law(obs, mbar, k1, kd, kp, eta, period, centres, widths, theta, psi, k, f_log, s_log, out):  # noqa: ANN001, ANN202, E501
+    for i in range(out.shape[0]):
+        e = obs[Q_D, i] - obs[Q, i]
+        s = (obs[DQ_D, i] - obs[DQ, i]) + k1[i] * e
+        basis_into(s, centres[i], widths[i], psi[i])
+        f = 0.0
+        for j in range(psi.shape[1]):
+            f += theta[i, j] * psi[i, j]
+        out[i] = tde_estimate(obs, mbar, i) + mbar[i] * (
+            desired_error_dynamics(obs, kd, kp, i) + f
+        )
+        gain = period * eta[i] * s
+        for j in range(psi.shape[1]):
+            theta[i, j] += gain * psi[i, j]
+        f_log[k, i] = f
+        s_log[k, i] = s
+
+
+class FCC(Controller):
+    """TDE + adaptive fuzzy logic system (the paper's controller)."""
+
+    name = "fcc"
+
+    def __init__(self, config: FCCConfig, n_joints: int, period: float) -> None:
+        super().__init__(config, n_joints, period)
+        self.gains = TdeGains.from_config(config, n_joints)
+        self.eta = per_joint(config.eta, n_joints, "controller.eta")
+        s_max = per_joint(config.s_max, n_joints, "controller.s_max")
+        self.partition: FuzzyPartition = uniform_partition(
+            n_joints, config.n_sets, s_max, config.width
+        )
+        self.theta0 = per_joint(config.theta0, config.n_sets, "controller.theta0", "fuzzy set")
+        self.theta = np.empty((n_joints, config.n_sets))
+        self._psi = np.empty((n_joints, config.n_sets))
+        self.start(1)
+
+    def start(self, n_steps: int) -> None:
+        """Reset θ to θ(0) and allocate the logs of f and s."""
+        self.theta[:] = self.theta0[None, :]
+        self._f = np.zeros((n_steps, self.n_joints))
+        self._s = np.zeros((n_steps, self.n_joints))
+
+    def compute(self, k: int, obs: np.ndarray, out: np.ndarray) -> None:
+        """Write u_k (N·m) into ``out`` and advance θ by one adaptation step."""
+        g, p = self.gains, self.partition
+        _fcc_law(
+            obs, g.mbar, g.k1, g.kd, g.kp, self.eta, self.period,
+            p.centres, p.widths, self.theta, self._psi, k, self._f, self._s, out,
+        )  # fmt: skip
+
+    def traces(self) -> dict[str, np.ndarray]:
+        """Logged fuzzy output f (rad/s²) and sliding variable s (rad/s) per sample."""
+        return {"f": self._f, "s": self._s}
+
+    def state(self) -> dict[str, Any]:
+        """Final adapted rule outputs θ (rad/s²), one row per joint."""
+        return {"theta": self.theta.tolist()}

@@ -1,0 +1,40 @@
+"""Time-delay control (TDC), eq. 11: u = Ĥ + M̄·(q̈_d + K_D·ė + K_P·e)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numba
+import numpy as np
+
+from fcc_pin.controllers.base import Controller
+from fcc_pin.controllers.tde import TdeConfig, TdeGains, desired_error_dynamics, tde_estimate
+
+
+@dataclass
+class TDCConfig(TdeConfig):
+    """TDC parameters: the shared TDE gains (K_D = k1 + k2, K_P = k1·k2)."""
+
+    name: Literal["tdc"] = "tdc"
+
+
+@numba.njit(cache=True)
+def _tdc_law(obs, mbar, kd, kp, out):  # noqa: ANN001, ANN202 - numba kernel
+    for i in range(out.shape[0]):
+        out[i] = tde_estimate(obs, mbar, i) + mbar[i] * desired_error_dynamics(obs, kd, kp, i)
+
+
+class TDC(Controller):
+    """Time-delay control with linear error dynamics (the paper's baseline)."""
+
+    name = "tdc"
+
+    def __init__(self, config: TDCConfig, n_joints: int, period: float) -> None:
+        super().__init__(config, n_joints, period)
+        self.gains = TdeGains.from_config(config, n_joints)
+
+    def compute(self, k: int, obs: np.ndarray, out: np.ndarray) -> None:
+        """Write u_k = Ĥ_k + M̄(q̈_d + K_D ė + K_P e) (N·m) into ``out``."""
+        g = self.gains
+        _tdc_law(obs, g.mbar, g.kd, g.kp, out)

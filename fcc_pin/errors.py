@@ -1,0 +1,37 @@
+"""Exception types of fcc-pin.
+
+Every error a user can provoke with bad input is one of these, with a one-line
+message naming the parameter, the offending value and what was expected.
+"""
+
+from __future__ import annotations
+
+
+class FccPinError(Exception):
+    """Base class of all errors raised on purpose by fcc-pin."""
+
+
+class ConfigError(FccPinError, ValueError):
+    """A configuration key or value is invalid."""
+
+
+class RobotLoadError(FccPinError, ValueError):
+    """A robot description cannot be loaded or is not a usable fixed-base arm."""
+
+
+class SimulationDivergedError(FccPinError, RuntimeError):
+    """The simulated state became non-finite or ran away.
+
+    Attributes:
+        time: Simulation time (s) of the first bad sample.
+        joint: Index of the first offending joint.
+    """
+
+    def __init__(self, message: str, time: float, joint: int) -> None:
+        super().__init__(message)
+        self.time = time
+        self.joint = joint
+
+
+class OutputExistsError(FccPinError, FileExistsError):
+    """An output directory already holds results and overwriting was not allowed."""

@@ -1,0 +1,177 @@
+"""The sampled-data loop: sense → control → saturate → hold → integrate.
+
+At each sample t_k = k·L the sensor fills the controller's observation, the
+controller computes u_k, u_k is clipped to the effort limits (the controller is told
+the *applied* torque next period) and held over [t_k, t_{k+1}) while the plant
+integrates it in sub-steps. Every 64 samples the logged state is checked; a
+non-finite or runaway state stops the run with :class:`SimulationDivergedError`.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numba
+import numpy as np
+
+from fcc_pin.config import InitialConfig, RunConfig
+from fcc_pin.controllers import OBS_ROWS, Controller, make_controller
+from fcc_pin.controllers.base import U
+from fcc_pin.errors import ConfigError, SimulationDivergedError
+from fcc_pin.friction import JointFriction
+from fcc_pin.plant import Plant
+from fcc_pin.result import Result
+from fcc_pin.robot import Robot, load_robot_from_config
+from fcc_pin.sensing import Sensor
+from fcc_pin.trajectory import make_trajectory
+from fcc_pin.vectors import per_joint
+
+CHECK_EVERY = 64
+"""Samples between two divergence checks."""
+
+
+@numba.njit(cache=True)
+def _apply_torque(k, command, limit, obs, applied, u_cmd_log, u_log, saturated):  # noqa: ANN001, ANN202, E501
+    for i in range(command.shape[0]):
+        c = command[i]
+        u = c
+        if c > limit[i]:
+            u = limit[i]
+            saturated[i] += 1
+        elif c < -limit[i]:
+            u = -limit[i]
+            saturated[i] += 1
+        applied[i] = u
+        obs[U, i] = u
+        u_cmd_log[k, i] = c
+        u_log[k, i] = u
+
+
+def initial_state(
+    config: InitialConfig, q_des0: np.ndarray, dq_des0: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Initial (q, q̇) (rad, rad/s) from the config and the reference at t = 0."""
+    n = q_des0.shape[0]
+    q0 = q_des0.copy() if config.q is None else per_joint(config.q, n, "initial.q")
+    if config.dq is not None:
+        dq0 = per_joint(config.dq, n, "initial.dq")
+    else:
+        dq0 = dq_des0.copy() if config.mode == "reference" else np.zeros(n)
+    return q0, dq0
+
+
+def _check_block(
+    result_q: np.ndarray, result_dq: np.ndarray, u: np.ndarray, start: int, stop: int,
+    period: float, max_velocity: float, joint_names: tuple[str, ...],
+) -> None:  # fmt: skip
+    q, dq, uu = result_q[start:stop], result_dq[start:stop], u[start:stop]
+    bad_state = ~(np.isfinite(q) & np.isfinite(dq) & np.isfinite(uu))
+    runaway = np.abs(dq) > max_velocity
+    bad = bad_state | runaway
+    if not bad.any():
+        return
+    k, j = np.argwhere(bad)[0]
+    t = (start + k) * period
+    name = joint_names[j]
+    if bad_state[k, j]:
+        what = (
+            f"became non-finite (q = {q[k, j]:.6g} rad, q̇ = {dq[k, j]:.6g} rad/s, "
+            f"u = {uu[k, j]:.6g} N·m)"
+        )
+    else:
+        what = f"ran away (|q̇| = {abs(dq[k, j]):.4g} rad/s > sim.max_velocity = {max_velocity:g})"
+    raise SimulationDivergedError(
+        f"simulation diverged at t = {t:.4f} s: joint {j + 1} ({name}) {what}; "
+        "the loop is unstable for these gains, M̄ or period",
+        time=t,
+        joint=int(j),
+    )
+
+
+def simulate(
+    config: RunConfig,
+    *,
+    robot: Robot | None = None,
+    controller: Controller | None = None,
+) -> Result:
+    """Run one closed-loop simulation.
+
+    Args:
+        config: The run configuration.
+        robot: A robot already loaded for ``config.robot`` (saves reloading in sweeps).
+        controller: A controller instance to use instead of ``config.controller``'s.
+
+    Returns:
+        The result, carrying ``config``.
+
+    Raises:
+        ConfigError: For values that only the robot can check (vector lengths …).
+        SimulationDivergedError: When the state becomes non-finite or runs away.
+    """
+    robot = robot if robot is not None else load_robot_from_config(config.robot)
+    n, period, n_steps = robot.n_joints, config.sim.period, config.n_steps
+    if n_steps < 3:
+        raise ConfigError(
+            f"sim.duration = {config.sim.duration:g} s: expected at least 3 periods of "
+            f"sim.period = {period:g} s"
+        )
+    trajectory = make_trajectory(config.trajectory, n)
+    t = np.arange(n_steps) * period
+    q_des, dq_des, ddq_des = trajectory.evaluate(t)
+    reference = np.ascontiguousarray(np.stack([q_des, dq_des, ddq_des], axis=1))
+    plant = Plant(
+        robot,
+        JointFriction.from_config(config.plant.friction, n),
+        config.plant.integrator,
+        period,
+        config.sim.substeps,
+        per_joint(config.plant.external_torque, n, "plant.external_torque"),
+    )
+    q0, dq0 = initial_state(config.initial, q_des[0], dq_des[0])
+    plant.reset(q0, dq0)
+    if controller is None:
+        controller = make_controller(config.controller, n, period)
+    controller.start(n_steps)
+    sensor = Sensor(config.sensing.acceleration, n, period)
+    sensor.start(q0, dq0)
+
+    obs = np.zeros((OBS_ROWS, n))
+    command, applied = np.zeros(n), np.zeros(n)
+    q_log, dq_log = np.empty((n_steps, n)), np.empty((n_steps, n))
+    u_cmd_log, u_log = np.empty((n_steps, n)), np.empty((n_steps, n))
+    saturated = np.zeros(n, dtype=np.int64)
+    limit = np.ascontiguousarray(robot.effort_limit, dtype=float)
+    max_velocity = config.sim.max_velocity
+    sample, compute, advance = sensor.sample, controller.compute, plant.advance
+
+    started = time.perf_counter()
+    checked = 0
+    for k in range(n_steps):
+        sample(k, plant.q, plant.dq, plant.acceleration, reference, obs, q_log, dq_log)
+        compute(k, obs, command)
+        _apply_torque(k, command, limit, obs, applied, u_cmd_log, u_log, saturated)
+        advance(applied)
+        if k - checked == CHECK_EVERY - 1:
+            _check_block(q_log, dq_log, u_log, checked, k + 1, period, max_velocity,
+                         robot.joint_names)  # fmt: skip
+            checked = k + 1
+    _check_block(q_log, dq_log, u_log, checked, n_steps, period, max_velocity, robot.joint_names)
+    wall = time.perf_counter() - started
+
+    return Result(
+        config=config,
+        robot_name=robot.name,
+        joint_names=robot.joint_names,
+        t=t,
+        q=q_log,
+        dq=dq_log,
+        q_des=q_des,
+        dq_des=dq_des,
+        ddq_des=ddq_des,
+        u=u_log,
+        u_cmd=u_cmd_log,
+        traces=controller.traces(),
+        controller_state=controller.state(),
+        saturation_count=saturated,
+        wall_time=wall,
+    )

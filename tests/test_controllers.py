@@ -1,0 +1,118 @@
+"""Controllers: fuzzy basis, FCC ≡ TDC at η = 0, adaptation, TDE error bound."""
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from fcc_pin import load_config, simulate
+from fcc_pin.controllers import FCC, TDC, FCCConfig, TDCConfig
+from fcc_pin.controllers.base import DDQ, DDQ_D, DQ, DQ_D, OBS_ROWS, Q_D, Q, U
+from fcc_pin.fuzzy import basis, basis_into, memberships, uniform_partition
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    s=st.floats(-1e6, 1e6, allow_nan=False),
+    n_sets=st.integers(1, 9),
+    s_max=st.floats(1e-3, 10.0),
+    width=st.floats(0.1, 3.0),
+)
+def test_fuzzy_basis_is_a_partition_of_unity(s, n_sets, s_max, width):
+    p = uniform_partition(1, n_sets, s_max, width)
+    psi = basis(s, p.centres[0], p.widths[0])
+    assert np.all(psi >= 0.0) and np.all(np.isfinite(psi))
+    assert abs(psi.sum() - 1.0) <= 4 * n_sets * np.finfo(float).eps
+    out = np.empty(n_sets)
+    basis_into(s, p.centres[0], p.widths[0], out)
+    np.testing.assert_allclose(out, psi, rtol=1e-12, atol=1e-300)
+
+
+@settings(max_examples=100, deadline=None)
+@given(s=st.floats(-2.0, 2.0))
+def test_fuzzy_basis_is_eq_22_where_memberships_do_not_underflow(s):
+    p = uniform_partition(1, 5, 1.0)
+    mu = memberships(s, p.centres[0], p.widths[0])
+    np.testing.assert_allclose(basis(s, p.centres[0], p.widths[0]), mu / mu.sum(), rtol=1e-12)
+
+
+def test_five_sets_are_nb_to_pb_and_far_inputs_select_the_outer_set():
+    p = uniform_partition(1, 5, 0.2)
+    np.testing.assert_allclose(p.centres[0], [-0.2, -0.1, 0.0, 0.1, 0.2])
+    np.testing.assert_allclose(p.widths[0], 0.1)
+    np.testing.assert_allclose(basis(1e3, p.centres[0], p.widths[0]), [0, 0, 0, 0, 1])
+    np.testing.assert_allclose(basis(-1e3, p.centres[0], p.widths[0]), [1, 0, 0, 0, 0])
+
+
+def _paper_run(name, extra=(), friction=50.0, duration=2.0):
+    overrides = [
+        f"controller.name={name}",
+        f"plant.friction.fv={friction}",
+        f"plant.friction.fc={friction}",
+        f"sim.duration={duration}",
+        *extra,
+    ]
+    return simulate(load_config(None, overrides))
+
+
+def test_fcc_with_zero_adaptation_is_tdc_to_the_last_bit(paper_robot):
+    tdc = _paper_run("tdc")
+    fcc = _paper_run("fcc", ["controller.eta=0"])
+    np.testing.assert_array_equal(fcc.u, tdc.u)
+    np.testing.assert_array_equal(fcc.q, tdc.q)
+    assert np.all(fcc.traces["f"] == 0.0)
+
+
+def test_tdc_law_is_eq_11_on_a_crafted_observation():
+    obs = np.array([[0.1, -0.2], [0.3, 0.4], [1.5, -2.0], [7.0, 3.0],
+                    [0.12, -0.25], [0.5, 0.1], [-0.7, 0.9]])  # fmt: skip
+    assert obs.shape == (OBS_ROWS, 2)
+    tdc = TDC(TDCConfig(mbar=(0.15, 0.2), k1=10.0, k2=70.0), 2, 1e-3)
+    out = np.empty(2)
+    tdc.compute(0, obs, out)
+    mbar, kd, kp = np.array([0.15, 0.2]), 80.0, 700.0
+    e, de = obs[Q_D] - obs[Q], obs[DQ_D] - obs[DQ]
+    expected = obs[U] - mbar * obs[DDQ] + mbar * (obs[DDQ_D] + kd * de + kp * e)
+    np.testing.assert_allclose(out, expected, rtol=1e-15)
+
+
+def test_fcc_adaptation_drives_s_down_on_a_scalar_plant_with_constant_disturbance():
+    # m·ẍ = u − d with unknown m = 2 kg·m², d = 5 N·m; M̄ = 0.5 (|m⁻¹M̄ − 1| = 0.75 < 1).
+    # TDE leaves a lag error when tracking a sinusoid; the AFLS must remove most of it.
+    period, n_steps, m, d = 1e-3, 8000, 2.0, 5.0
+
+    def run(eta):
+        fcc = FCC(FCCConfig(mbar=0.5, k1=10.0, k2=70.0, eta=eta, s_max=0.2), 1, period)
+        fcc.start(n_steps)
+        x, v, a, u = 0.0, 0.0, 0.0, np.zeros(1)
+        obs = np.zeros((OBS_ROWS, 1))
+        for k in range(n_steps):
+            t = k * period
+            obs[:, 0] = [x, v, a, u[0], np.sin(2 * t), 2 * np.cos(2 * t), -4 * np.sin(2 * t)]
+            fcc.compute(k, obs, u)
+            a = (u[0] - d) / m  # exact over the hold: constant acceleration
+            x, v = x + v * period + 0.5 * a * period**2, v + a * period
+        return np.abs(fcc.traces()["s"][:, 0]), fcc
+
+    s_tdc, _ = run(0.0)
+    s_fcc, fcc = run(2000.0)
+    late = slice(n_steps // 2, None)
+    assert s_fcc[late].max() < 0.2 * s_tdc[late].max()
+    assert s_fcc[late].mean() < 0.2 * s_tdc[late].mean()
+    assert np.all(np.isfinite(fcc.theta))
+
+
+def test_tdc_error_is_bounded_by_the_tde_error_through_eq_15(paper_robot):
+    # Eq. 15: ë + K_D ė + K_P e = δ. With poles −k1, −k2 (real), the impulse response
+    # of 1/((s+k1)(s+k2)) is positive with L1 norm 1/(k1·k2), so after the transient
+    # |e|∞ ≤ |δ|∞/(k1·k2). δ = γ − q̈ is measured from the run itself.
+    result = _paper_run("tdc", friction=0.0, duration=8.0)
+    L, k1, k2 = 1e-3, 10.0, 70.0
+    e, de = result.error, result.dq_des - result.dq
+    ddq = np.gradient(result.dq, L, axis=0)  # plant acceleration at the samples
+    gamma = result.ddq_des + (k1 + k2) * de + k1 * k2 * e
+    delta = gamma - ddq
+    window = slice(2000, -2)  # after the initial transient (time constant 1/k1 = 0.1 s)
+    bound = np.abs(delta[window]).max(axis=0) / (k1 * k2)
+    peak = np.abs(e[window]).max(axis=0)
+    assert np.all(peak <= 1.05 * bound)  # 5 %: the sampled δ vs the continuous one
+    assert np.all(peak >= 0.05 * bound)  # and the bound is informative, not vacuous

@@ -1,0 +1,150 @@
+"""Plant physics: forward dynamics vs the closed form, energy, integrators, sticking."""
+
+import numpy as np
+import pytest
+
+from fcc_pin.closed_form import coriolis_vector, gravity_corrected, mass_matrix
+from fcc_pin.friction import JointFriction
+from fcc_pin.paper_arm import PaperArmParams
+from fcc_pin.plant import INTEGRATORS, Plant
+
+TABLE1 = PaperArmParams()
+
+
+def make_plant(robot, integrator, fv=0.0, fc=0.0, substeps=10, period=1e-3):
+    friction = JointFriction(fv=np.full(2, fv), fc=np.full(2, fc))
+    return Plant(robot, friction, integrator, period, substeps)
+
+
+def test_forward_dynamics_equals_corrected_closed_form_with_friction(paper_robot):
+    rng = np.random.default_rng(1)
+    plant = make_plant(paper_robot, "semi-implicit-euler", fv=50.0, fc=50.0)
+    for _ in range(200):
+        q, dq, u = rng.uniform(-3, 3, 2), rng.uniform(-5, 5, 2), rng.uniform(-300, 300, 2)
+        plant.reset(q, dq)
+        M = mass_matrix(TABLE1, q)
+        rhs = u - coriolis_vector(TABLE1, q, dq) - gravity_corrected(TABLE1, q)
+        rhs -= 50.0 * dq + 50.0 * np.sign(dq)
+        expected = np.linalg.solve(M, rhs)
+        # M has condition number ~1e2: round-off of a few 1e-13 relative
+        np.testing.assert_allclose(plant.forward_dynamics(u), expected, rtol=1e-9, atol=1e-9)
+
+
+def total_energy(plant):
+    kinetic, potential = plant.energy()
+    return kinetic + potential
+
+
+def test_rk4_conserves_energy_without_friction_or_torque(paper_robot):
+    # 2 s of free swinging; RK4's energy error is O(h^4·T) with h = 1e-4 s: ~1e-12 relative.
+    # (The first-order schemes' O(h) error is checked by its convergence order below.)
+    plant = make_plant(paper_robot, "rk4")
+    plant.reset(np.array([0.3, -0.5]), np.array([1.0, 2.0]))
+    e0 = total_energy(plant)
+    zero = np.zeros(2)
+    drift = 0.0
+    for _ in range(2000):
+        plant.advance(zero)
+        drift = max(drift, abs(total_energy(plant) - e0))
+    assert drift / (abs(e0) + 1.0) < 1e-9
+
+
+def test_semi_implicit_energy_error_shrinks_linearly_with_step(paper_robot):
+    errors = []
+    for substeps in (5, 10, 20):
+        plant = make_plant(paper_robot, "semi-implicit-euler", substeps=substeps)
+        plant.reset(np.array([0.3, -0.5]), np.array([1.0, 2.0]))
+        e0 = total_energy(plant)
+        worst = 0.0
+        for _ in range(1000):
+            plant.advance(np.zeros(2))
+            worst = max(worst, abs(total_energy(plant) - e0))
+        errors.append(worst)
+    ratios = np.array(errors[:-1]) / np.array(errors[1:])
+    np.testing.assert_allclose(ratios, 2.0, rtol=0.25)  # first order: halving h halves it
+
+
+@pytest.mark.parametrize("integrator", INTEGRATORS)
+def test_friction_never_adds_energy(paper_robot, integrator):
+    # With zero motor torque the only non-conservative force is friction, whose power
+    # −F(q̇)·q̇ ≤ 0; allow the integrator's own O(h) energy oscillation (see above).
+    plant = make_plant(paper_robot, integrator, fv=5.0, fc=5.0)
+    plant.reset(np.array([0.3, -0.5]), np.array([2.0, 3.0]))
+    previous = total_energy(plant)
+    start = previous
+    for _ in range(3000):
+        plant.advance(np.zeros(2))
+        energy = total_energy(plant)
+        assert energy <= previous + 2e-3 * (abs(start) + 1.0)
+        previous = energy
+    assert previous < start - 1.0  # and it really dissipates
+
+
+def test_integrators_agree_without_friction(paper_robot):
+    finals = {}
+    u = np.array([60.0, 20.0])
+    for integrator in INTEGRATORS:
+        plant = make_plant(paper_robot, integrator)
+        plant.reset(np.array([0.2, 0.1]), np.array([0.5, -0.5]))
+        for _ in range(500):
+            plant.advance(u)
+        finals[integrator] = np.concatenate([plant.q, plant.dq])
+    # first-order schemes vs RK4 after 0.5 s with h = 1e-4: error O(h·T) ~ 1e-4
+    np.testing.assert_allclose(finals["semi-implicit-euler"], finals["rk4"], atol=2e-3)
+    # with no friction the velocity-level step *is* semi-implicit Euler (A = M/h)
+    np.testing.assert_allclose(finals["sticking"], finals["semi-implicit-euler"], atol=1e-9)
+
+
+def test_joint_stays_exactly_at_rest_inside_the_coulomb_band(paper_robot):
+    # Hold the arm against gravity with a torque that misses G by less than Fc.
+    q0 = np.array([0.4, -0.3])
+    plant = make_plant(paper_robot, "sticking", fv=1.0, fc=20.0)
+    plant.reset(q0, np.zeros(2))
+    gravity = gravity_corrected(TABLE1, q0)
+    u = gravity + np.array([15.0, -12.0])  # |u − G| < Fc on both joints
+    for _ in range(500):
+        plant.advance(u)
+    np.testing.assert_array_equal(plant.q, q0)
+    np.testing.assert_array_equal(plant.dq, np.zeros(2))
+
+
+def test_joint_breaks_away_above_the_coulomb_band(paper_robot):
+    q0 = np.array([0.4, -0.3])
+    plant = make_plant(paper_robot, "sticking", fv=1.0, fc=20.0)
+    plant.reset(q0, np.zeros(2))
+    u = gravity_corrected(TABLE1, q0) + np.array([0.0, 25.0])
+    for _ in range(50):
+        plant.advance(u)
+    assert plant.q[1] > q0[1] + 1e-4
+
+
+def test_smooth_integrators_cannot_hold_a_joint_still(paper_robot):
+    # The single-valued sgn(q̇) law chatters around q̇ = 0 instead of sticking.
+    q0 = np.array([0.4, -0.3])
+    plant = make_plant(paper_robot, "semi-implicit-euler", fv=1.0, fc=20.0)
+    plant.reset(q0, np.zeros(2))
+    u = gravity_corrected(TABLE1, q0) + np.array([15.0, -12.0])
+    for _ in range(100):
+        plant.advance(u)
+    assert np.any(plant.dq != 0.0)
+
+
+def test_external_torque_opposes_the_motor_like_eq_1(paper_robot):
+    a = make_plant(paper_robot, "semi-implicit-euler")
+    b = Plant(paper_robot, JointFriction.none(2), "semi-implicit-euler", 1e-3, 10,
+              external_torque=np.array([10.0, -4.0]))
+    for plant in (a, b):
+        plant.reset(np.array([0.1, 0.2]), np.array([0.3, 0.4]))
+    np.testing.assert_allclose(
+        b.forward_dynamics(np.array([30.0, 10.0])),
+        a.forward_dynamics(np.array([20.0, 14.0])),
+        rtol=1e-12,
+    )
+
+
+def test_end_of_period_acceleration_is_the_true_one(paper_robot):
+    plant = make_plant(paper_robot, "rk4", fv=10.0, fc=10.0)
+    plant.reset(np.array([0.1, 0.2]), np.array([0.3, 0.4]))
+    u = np.array([40.0, 12.0])
+    plant.advance(u)
+    np.testing.assert_allclose(plant.acceleration, plant.forward_dynamics(u), rtol=1e-12)
