@@ -23,6 +23,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         commit_output,
         format_table,
         prepare_output,
+        process_pool,
         run_reproduction,
         write_reproduction,
     )
@@ -32,7 +33,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     try:
         started = time.perf_counter()
         _progress(f"reproducing Sun, Liang & Wan (2023), Section 4 → {target}/")
-        reproduction = run_reproduction(base, progress=_progress)
+        with process_pool(args.jobs) as pool:
+            reproduction = run_reproduction(base, progress=_progress, executor=pool)
         write_reproduction(reproduction, staging)
         commit_output(target, staging)
     except BaseException:
@@ -79,6 +81,28 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_robustness(args: argparse.Namespace) -> int:
+    from fcc_pin.reproduce import commit_output, prepare_output, process_pool
+    from fcc_pin.robustness import format_table, run_robustness, write_robustness
+
+    base = load_config(args.config, args.set)
+    target, staging = prepare_output(args.out, args.force)
+    try:
+        started = time.perf_counter()
+        _progress(f"robustness study (normal friction + one change per case) → {target}/")
+        with process_pool(args.jobs) as pool:
+            study = run_robustness(base, executor=pool, progress=_progress)
+        write_robustness(study, staging)
+        commit_output(target, staging)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    print(format_table(study))
+    print(f"\nwrote {target}/robustness.json, table.txt and figures in "
+          f"{time.perf_counter() - started:.1f} s")  # fmt: skip
+    return 0
+
+
 def _cmd_check_model(args: argparse.Namespace) -> int:
     from fcc_pin.model_check import check_model
 
@@ -113,7 +137,15 @@ def build_parser() -> argparse.ArgumentParser:
     config_args(rep)
     rep.add_argument("--out", default="results", metavar="DIR", help="output directory")
     rep.add_argument("--force", action="store_true", help="replace an existing --out")
+    rep.add_argument("--jobs", type=int, default=None, help="worker processes (default: cores)")
     rep.set_defaults(func=_cmd_reproduce)
+
+    rob = sub.add_parser("robustness", help="TDC/NTSM/FCC under sensors, friction, disturbances")
+    config_args(rob)
+    rob.add_argument("--out", default="robustness", metavar="DIR", help="output directory")
+    rob.add_argument("--force", action="store_true", help="replace an existing --out")
+    rob.add_argument("--jobs", type=int, default=None, help="worker processes (default: cores)")
+    rob.set_defaults(func=_cmd_robustness)
 
     sim = sub.add_parser("simulate", help="run one simulation and print its metrics")
     config_args(sim)

@@ -61,34 +61,105 @@ class RobotConfig:
 
 @dataclass
 class TrajectoryConfig:
-    """Desired joint trajectory ``q_d(t) = offset + amplitude·sin(2π·frequency·t + phase)``.
+    """Desired joint trajectory: the paper's sine or a smooth point-to-point motion.
+
+    ``kind = "sine"``: ``q_d(t) = offset + amplitude·sin(2π·frequency·t + phase)``.
+    ``kind = "quintic"``: minimum-jerk segments through ``waypoints`` (zero velocity and
+    acceleration at each), ``segment_time`` seconds each, then held at the last one.
 
     Attributes:
-        kind: Reference family; ``"sine"`` is the paper's.
-        amplitude: Amplitude per joint (rad).
-        frequency: Frequency per joint (Hz); the paper's 0.5π rad/s is 0.25 Hz.
-        offset: Offset per joint (rad).
-        phase: Phase per joint (rad).
+        kind: Reference family: ``"sine"`` (the paper's) or ``"quintic"``.
+        amplitude: Sine amplitude per joint (rad).
+        frequency: Sine frequency per joint (Hz); the paper's 0.5π rad/s is 0.25 Hz.
+        offset: Sine offset per joint (rad).
+        phase: Sine phase per joint (rad).
+        waypoints: Quintic waypoints, one position vector per waypoint (rad); a scalar
+            row applies to every joint. At least two.
+        segment_time: Duration of each quintic segment (s): a scalar for all segments
+            or one per segment.
+        limit_policy: When the reference leaves the robot's position or velocity
+            limits: ``"refuse"`` (an error naming joint, value and limit) or ``"scale"``
+            (shrink the sine amplitude about the offset, or stretch the quintic segment
+            times, to fit with a 5 % margin).
     """
 
-    kind: Literal["sine"] = "sine"
+    kind: Literal["sine", "quintic"] = "sine"
     amplitude: Vector = 2.0
     frequency: Vector = field(default=0.25, metadata=gt0("Hz"))
     offset: Vector = 0.0
     phase: Vector = 0.0
+    waypoints: tuple[Vector, ...] = ()
+    segment_time: Vector = field(default=1.0, metadata=gt0("s"))
+    limit_policy: Literal["refuse", "scale"] = "refuse"
 
 
 @dataclass
 class FrictionConfig:
-    """Joint friction of eq. 41, ``F_i = fv_i·q̇_i + fc_i·sgn(q̇_i)``.
+    """Joint friction: eq. 41 by default, optionally Stribeck, LuGre and cogging.
+
+    With the defaults, F_i = fv_i·q̇_i + fc_i·sgn(q̇_i) (eq. 41). See
+    :mod:`fcc_pin.friction` for the extended models.
 
     Attributes:
+        model: ``"static"`` (eq. 41, optionally with Stribeck decay) or ``"lugre"``.
         fv: Viscous coefficient per joint (N·m·s/rad).
         fc: Coulomb level per joint (N·m).
+        fs: Static (breakaway) level per joint (N·m), ≥ fc; unset means fc (no Stribeck).
+        vs: Stribeck velocity per joint (rad/s).
+        sigma0: LuGre bristle stiffness per joint (N·m/rad).
+        sigma1: LuGre bristle damping per joint (N·m·s/rad).
+        cogging_amplitude: Amplitude A of the cogging torque A·sin(N·q + φ) (N·m).
+        cogging_cycles: Cogging cycles N per revolution.
+        cogging_phase: Cogging phase φ (rad).
     """
 
+    model: Literal["static", "lugre"] = "static"
     fv: Vector = field(default=0.0, metadata=ge0("N·m·s/rad"))
     fc: Vector = field(default=0.0, metadata=ge0("N·m"))
+    fs: Vector | None = field(default=None, metadata=ge0("N·m"))
+    vs: Vector = field(default=0.05, metadata=gt0("rad/s"))
+    sigma0: Vector = field(default=1e5, metadata=gt0("N·m/rad"))
+    sigma1: Vector = field(default=10.0, metadata=ge0("N·m·s/rad"))
+    cogging_amplitude: Vector = field(default=0.0, metadata=ge0("N·m"))
+    cogging_cycles: Vector = field(default=50.0, metadata=ge0("cycles/rev"))
+    cogging_phase: Vector = 0.0
+
+
+@dataclass
+class DisturbanceConfig:
+    """A time-varying external torque τ_d(t) (N·m), opposing the motor as in eq. 1.
+
+    Attributes:
+        kind: ``"none"``, ``"step"`` (amplitude from ``start`` on), ``"sine"``
+            (amplitude·sin(2π·frequency·(t − start)) from ``start`` on) or ``"impulse"``
+            (a rectangular pulse of ``width`` seconds at ``start``).
+        amplitude: Peak torque per joint (N·m).
+        start: Onset time (s).
+        frequency: Frequency of ``"sine"`` (Hz).
+        width: Duration of ``"impulse"`` (s).
+    """
+
+    kind: Literal["none", "step", "sine", "impulse"] = "none"
+    amplitude: Vector = 0.0
+    start: float = field(default=0.0, metadata=ge0("s"))
+    frequency: float = field(default=1.0, metadata=gt0("Hz"))
+    width: float = field(default=0.01, metadata=gt0("s"))
+
+
+@dataclass
+class PayloadConfig:
+    """A payload attached to the last link mid-run; only the plant's model changes.
+
+    Attributes:
+        mass: Point mass added to the last link (kg); 0 means no payload change.
+        time: When it is attached (s).
+        position: Its position in the last joint's frame (m); unset means the
+            end-effector frame's origin.
+    """
+
+    mass: float = field(default=0.0, metadata=ge0("kg"))
+    time: float = field(default=0.0, metadata=ge0("s"))
+    position: tuple[float, ...] | None = None
 
 
 @dataclass
@@ -100,11 +171,15 @@ class PlantConfig:
         integrator: ``"semi-implicit-euler"``, ``"rk4"`` or ``"sticking"`` (set-valued
             Coulomb friction solved in the velocity update, so joints can stick).
         external_torque: Constant external joint torque τ_d per joint (N·m), eq. 1.
+        disturbance: Time-varying external torque.
+        payload: Payload change during the run.
     """
 
     friction: FrictionConfig = field(default_factory=FrictionConfig)
     integrator: Literal["semi-implicit-euler", "rk4", "sticking"] = "semi-implicit-euler"
     external_torque: Vector = 0.0
+    disturbance: DisturbanceConfig = field(default_factory=DisturbanceConfig)
+    payload: PayloadConfig = field(default_factory=PayloadConfig)
 
 
 @dataclass
@@ -128,16 +203,57 @@ class SimConfig:
 
 
 @dataclass
+class NoiseConfig:
+    """Additive Gaussian measurement noise (seeded by ``sim.seed``).
+
+    Attributes:
+        position: Standard deviation on positions (rad).
+        velocity: Standard deviation on measured velocities (rad/s).
+    """
+
+    position: float = field(default=0.0, metadata=ge0("rad"))
+    velocity: float = field(default=0.0, metadata=ge0("rad/s"))
+
+
+@dataclass
 class SensingConfig:
     """What the controller measures.
+
+    The chain is: encoder quantisation → position noise → velocity (sensor + noise,
+    or backward difference of the measured positions) → acceleration for TDE →
+    measurement delay → optional first-order filter on the acceleration.
 
     Attributes:
         acceleration: Source of the TDE acceleration q̈_{k−1}: ``"ideal"`` (the plant's
             true acceleration at the end of the last period) or ``"finite-difference"``
-            ((q_k − 2q_{k−1} + q_{k−2})/L² from sampled positions).
+            ((q_k − 2q_{k−1} + q_{k−2})/L² from measured positions).
+        velocity: ``"sensor"`` (true velocity plus noise) or ``"backward-difference"``
+            ((q_k − q_{k−1})/L from measured positions).
+        noise: Additive measurement noise.
+        quantization: Encoder counts per revolution (0: no quantisation).
+        delay: Measurement delay in samples.
+        acceleration_filter: Cut-off (Hz) of a first-order low-pass on the TDE
+            acceleration (0: no filter).
     """
 
     acceleration: Literal["ideal", "finite-difference"] = "ideal"
+    velocity: Literal["sensor", "backward-difference"] = "sensor"
+    noise: NoiseConfig = field(default_factory=NoiseConfig)
+    quantization: int = field(default=0, metadata={"ge": 0, "doc": "counts/rev"})
+    delay: int = field(default=0, metadata={"ge": 0, "doc": "samples"})
+    acceleration_filter: float = field(default=0.0, metadata=ge0("Hz"))
+
+    @property
+    def is_ideal(self) -> bool:
+        """True when measurements are the exact sampled state."""
+        return (
+            self.velocity == "sensor"
+            and self.noise.position == 0.0
+            and self.noise.velocity == 0.0
+            and self.quantization == 0
+            and self.delay == 0
+            and self.acceleration_filter == 0.0
+        )
 
 
 @dataclass

@@ -1,56 +1,155 @@
-"""Joint friction of eq. 41: F_i = Fv_i·q̇_i + Fc_i·sgn(q̇_i), with sgn(0) = 0.
+"""Joint friction: eq. 41 and what lies beyond it.
 
-The smooth integrators use this single-valued law; the ``sticking`` integrator treats
-the Coulomb part as set-valued (F_c,i ∈ Fc_i·Sgn(q̇_i), any value in [−Fc_i, Fc_i] at
-rest) so joints can truly stick.
+The paper's law (eq. 41) is F_i = Fv_i·q̇_i + Fc_i·sgn(q̇_i), with sgn(0) = 0. Two
+extensions a real drive needs are available per joint:
+
+- **Stribeck / static friction** (``model = "static"`` with fs > fc): the Coulomb level
+  becomes g(q̇) = Fc + (Fs − Fc)·exp(−(q̇/vs)²), so breaking away costs Fs and sliding
+  costs less (stick–slip; integrate it with the ``sticking`` integrator, which treats
+  |F| ≤ Fs at rest as set-valued).
+- **LuGre** (``model = "lugre"``): a bristle state z with ż = q̇ − σ0·|q̇|·z/g(q̇) and
+  F = σ0·z + σ1·ż + Fv·q̇ (Canudas de Wit et al., 1995). z is advanced exactly for
+  the velocity held over a sub-step (an exponential step, stable for any h).
+- **Cogging** (any model): a position-dependent torque A·sin(N·q + φ) with N cycles per
+  revolution, added to the friction torque (it is conservative, not dissipative).
+
+All parameters live in one contiguous matrix (one row per joint, columns ``FV`` …)
+read by the compiled kernels.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numba
 import numpy as np
 
+from fcc_pin.errors import ConfigError
 from fcc_pin.vectors import per_joint
+
+FV, FC, FS, VS, COG_A, COG_N, COG_PHI, SIGMA0, SIGMA1 = range(9)
+N_PARAMS = 9
+FRICTION_MODELS = ("static", "lugre")
 
 
 @dataclass(frozen=True)
 class JointFriction:
-    """Viscous + Coulomb friction per joint.
+    """Friction parameters of every joint.
 
     Attributes:
-        fv: Viscous coefficients (N·m·s/rad).
-        fc: Coulomb levels (N·m).
+        params: Matrix ``(n, N_PARAMS)``: Fv (N·m·s/rad), Fc (N·m), Fs (N·m), vs (rad/s),
+            cogging amplitude (N·m), cycles per revolution, phase (rad), σ0 (N·m/rad),
+            σ1 (N·m·s/rad).
+        model: ``"static"`` or ``"lugre"``.
     """
 
-    fv: np.ndarray
-    fc: np.ndarray
+    params: np.ndarray
+    model: str = "static"
 
     @classmethod
     def from_config(cls, config: object, n_joints: int) -> JointFriction:
-        """Build from a :class:`~fcc_pin.config.FrictionConfig` for ``n_joints`` joints."""
-        return cls(
-            fv=per_joint(config.fv, n_joints, "plant.friction.fv"),  # type: ignore[attr-defined]
-            fc=per_joint(config.fc, n_joints, "plant.friction.fc"),  # type: ignore[attr-defined]
-        )
+        """Build from a :class:`~fcc_pin.config.FrictionConfig` for ``n_joints`` joints.
+
+        Raises:
+            ConfigError: When a static level is below the Coulomb level.
+        """
+
+        def get(key: str) -> np.ndarray:
+            return per_joint(getattr(config, key), n_joints, f"plant.friction.{key}")
+
+        fc = get("fc")
+        fs = fc.copy() if config.fs is None else get("fs")  # type: ignore[attr-defined]
+        if np.any(fs < fc):
+            j = int(np.argmax(fs < fc))
+            raise ConfigError(
+                f"plant.friction.fs = {fs[j]:g} on joint {j + 1}: expected a static level "
+                f">= the Coulomb level plant.friction.fc = {fc[j]:g} N·m"
+            )
+        columns = [
+            get("fv"), fc, fs, get("vs"), get("cogging_amplitude"), get("cogging_cycles"),
+            get("cogging_phase"), get("sigma0"), get("sigma1"),
+        ]  # fmt: skip
+        params = np.ascontiguousarray(np.stack(columns, axis=1))
+        return cls(params=params, model=config.model)  # type: ignore[attr-defined]
+
+    @classmethod
+    def viscous_coulomb(cls, fv: np.ndarray, fc: np.ndarray) -> JointFriction:
+        """Eq. 41 with the given coefficients (N·m·s/rad, N·m)."""
+        fv, fc = np.asarray(fv, dtype=float), np.asarray(fc, dtype=float)
+        params = np.zeros((fv.shape[0], N_PARAMS))
+        params[:, FV], params[:, FC], params[:, FS], params[:, VS] = fv, fc, fc, 1.0
+        return cls(params=params)
 
     @classmethod
     def none(cls, n_joints: int) -> JointFriction:
         """No friction on ``n_joints`` joints."""
-        return cls(fv=np.zeros(n_joints), fc=np.zeros(n_joints))
+        return cls.viscous_coulomb(np.zeros(n_joints), np.zeros(n_joints))
 
-    def torque(self, dq: np.ndarray) -> np.ndarray:
-        """Friction torque F(q̇) (N·m) opposing motion, for velocities ``dq`` (rad/s)."""
-        dq = np.asarray(dq, dtype=float)
-        return self.fv * dq + self.fc * np.sign(dq)
+    @property
+    def fv(self) -> np.ndarray:
+        """Viscous coefficients (N·m·s/rad)."""
+        return self.params[:, FV]
+
+    @property
+    def fc(self) -> np.ndarray:
+        """Coulomb levels (N·m)."""
+        return self.params[:, FC]
+
+    def torque(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """Single-valued friction torque (N·m) of the ``static`` model at (q, q̇)."""
+        out = np.empty(self.params.shape[0])
+        for i in range(out.shape[0]):
+            out[i] = friction_torque(float(q[i]), float(dq[i]), self.params, i)
+        return out
 
 
 @numba.njit(cache=True)
-def friction_torque(dq: float, fv: float, fc: float) -> float:
-    """Eq. 41 for one joint (N·m), sgn(0) = 0."""
+def coulomb_level(dq: float, p: np.ndarray, i: int) -> float:
+    """g(q̇) = Fc + (Fs − Fc)·exp(−(q̇/vs)²) (N·m); Fc when there is no Stribeck effect."""
+    level = p[i, FC]
+    extra = p[i, FS] - p[i, FC]
+    if extra > 0.0:
+        r = dq / p[i, VS]
+        level += extra * math.exp(-r * r)
+    return level
+
+
+@numba.njit(cache=True)
+def cogging_torque(q: float, p: np.ndarray, i: int) -> float:
+    """A·sin(N·q + φ) (N·m), the position-dependent part."""
+    if p[i, COG_A] == 0.0:
+        return 0.0
+    return p[i, COG_A] * math.sin(p[i, COG_N] * q + p[i, COG_PHI])
+
+
+@numba.njit(cache=True)
+def friction_torque(q: float, dq: float, p: np.ndarray, i: int) -> float:
+    """Single-valued friction of joint ``i`` (N·m): Fv·q̇ + g(q̇)·sgn(q̇) + cogging."""
+    f = p[i, FV] * dq + cogging_torque(q, p, i)
     if dq > 0.0:
-        return fv * dq + fc
-    if dq < 0.0:
-        return fv * dq - fc
-    return 0.0
+        f += coulomb_level(dq, p, i)
+    elif dq < 0.0:
+        f -= coulomb_level(dq, p, i)
+    return f
+
+
+@numba.njit(cache=True)
+def lugre_torque(q: float, dq: float, z: float, p: np.ndarray, i: int) -> float:
+    """LuGre friction F = σ0·z + σ1·ż + Fv·q̇ (+ cogging) at bristle state ``z`` (N·m)."""
+    g = coulomb_level(dq, p, i)
+    zdot = dq - p[i, SIGMA0] * abs(dq) * z / g if g > 0.0 else 0.0
+    return p[i, SIGMA0] * z + p[i, SIGMA1] * zdot + p[i, FV] * dq + cogging_torque(q, p, i)
+
+
+@numba.njit(cache=True)
+def lugre_advance(dq: float, z: float, h: float, p: np.ndarray, i: int) -> float:
+    """Exact step of ż = q̇ − a·z, a = σ0|q̇|/g(q̇), over h with q̇ held (returns new z)."""
+    g = coulomb_level(dq, p, i)
+    if g <= 0.0:
+        return 0.0
+    a = p[i, SIGMA0] * abs(dq) / g
+    if a * h < 1e-12:
+        return z + h * dq
+    z_ss = dq / a
+    return z_ss + (z - z_ss) * math.exp(-a * h)

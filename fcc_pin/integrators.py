@@ -11,59 +11,84 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from fcc_pin.friction import friction_torque
+from fcc_pin.friction import (
+    FS,
+    FV,
+    cogging_torque,
+    coulomb_level,
+    friction_torque,
+    lugre_advance,
+    lugre_torque,
+)
 
 
 @numba.njit(cache=True)
-def drive_torque(v, u, ext, fv, fc, tau):  # noqa: ANN001, ANN201
-    """τ = u + τ_ext − F(v) (N·m), written into ``tau``."""
+def drive_torque(q, v, u, ext, p, tau):  # noqa: ANN001, ANN201
+    """τ = u + τ_ext − F(q, v) (N·m), written into ``tau``."""
     for i in range(v.shape[0]):
-        tau[i] = u[i] + ext[i] - friction_torque(v[i], fv[i], fc[i])
+        tau[i] = u[i] + ext[i] - friction_torque(q[i], v[i], p, i)
 
 
 @numba.njit(cache=True)
-def semi_implicit_euler_step(q, v, a, h, u, ext, fv, fc, tau):  # noqa: ANN001, ANN201
-    """V ← v + h·a, q ← q + h·v (new v), then τ for the new v."""
+def semi_implicit_euler_step(q, v, a, h, u, ext, p, tau):  # noqa: ANN001, ANN201
+    """Advance q̇ ← q̇ + h·q̈, then q ← q + h·q̇ (new q̇), and write τ for the new state."""
     for i in range(v.shape[0]):
         v[i] += h * a[i]
         q[i] += h * v[i]
-        tau[i] = u[i] + ext[i] - friction_torque(v[i], fv[i], fc[i])
+        tau[i] = u[i] + ext[i] - friction_torque(q[i], v[i], p, i)
 
 
 @numba.njit(cache=True)
-def rk4_first_stage(q, v, a, c, qs, vs, qacc, vacc, u, ext, fv, fc, tau):  # noqa: ANN001, ANN201
+def lugre_drive_torque(q, v, z, u, ext, p, tau):  # noqa: ANN001, ANN201
+    """τ = u + τ_ext − F_LuGre(q, v, z) (N·m), written into ``tau``."""
+    for i in range(v.shape[0]):
+        tau[i] = u[i] + ext[i] - lugre_torque(q[i], v[i], z[i], p, i)
+
+
+@numba.njit(cache=True)
+def semi_implicit_euler_lugre_step(q, v, z, a, h, u, ext, p, tau):  # noqa: ANN001, ANN201
+    """Semi-implicit Euler with the LuGre bristle state advanced exactly over h."""
+    for i in range(v.shape[0]):
+        v[i] += h * a[i]
+        q[i] += h * v[i]
+        z[i] = lugre_advance(v[i], z[i], h, p, i)
+        tau[i] = u[i] + ext[i] - lugre_torque(q[i], v[i], z[i], p, i)
+
+
+@numba.njit(cache=True)
+def rk4_first_stage(q, v, a, c, qs, vs, qacc, vacc, u, ext, p, tau):  # noqa: ANN001, ANN201
     """Stage 2 input from k1 = (v, a): qs = q + c·v, vs = v + c·a; start the sums."""
     for i in range(v.shape[0]):
         qacc[i] = v[i]
         vacc[i] = a[i]
         qs[i] = q[i] + c * v[i]
         vs[i] = v[i] + c * a[i]
-        tau[i] = u[i] + ext[i] - friction_torque(vs[i], fv[i], fc[i])
+        tau[i] = u[i] + ext[i] - friction_torque(qs[i], vs[i], p, i)
 
 
 @numba.njit(cache=True)
-def rk4_next_stage(q, v, a, c, qs, vs, qacc, vacc, u, ext, fv, fc, tau):  # noqa: ANN001, ANN201
+def rk4_next_stage(q, v, a, c, qs, vs, qacc, vacc, u, ext, p, tau):  # noqa: ANN001, ANN201
     """Next stage input from k = (vs, a) (weight 2): qs = q + c·vs, vs = v + c·a."""
     for i in range(v.shape[0]):
         qacc[i] += 2.0 * vs[i]
         vacc[i] += 2.0 * a[i]
         qs[i] = q[i] + c * vs[i]
         vs[i] = v[i] + c * a[i]
-        tau[i] = u[i] + ext[i] - friction_torque(vs[i], fv[i], fc[i])
+        tau[i] = u[i] + ext[i] - friction_torque(qs[i], vs[i], p, i)
 
 
 @numba.njit(cache=True)
-def rk4_final(q, v, a, h, vs, qacc, vacc, u, ext, fv, fc, tau):  # noqa: ANN001, ANN201
+def rk4_final(q, v, a, h, vs, qacc, vacc, u, ext, p, tau):  # noqa: ANN001, ANN201
     """Combine the four stages (k4 = (vs, a)) and write τ for the new velocity."""
     w = h / 6.0
     for i in range(v.shape[0]):
         q[i] += w * (qacc[i] + vs[i])
         v[i] += w * (vacc[i] + a[i])
-        tau[i] = u[i] + ext[i] - friction_torque(v[i], fv[i], fc[i])
+        tau[i] = u[i] + ext[i] - friction_torque(q[i], v[i], p, i)
 
 
 @numba.njit(cache=True)
-def _solve_free(A, rhs, fc, state, v, L):  # noqa: ANN001, ANN202
+def _solve_free(A, rhs, level, state, v, L):  # noqa: ANN001, ANN202
     """Solve A_FF·v_F = rhs_F − Fc_F·σ_F for the sliding joints (σ ≠ 0), v_S = 0.
 
     Cholesky factorisation of the SPD sub-block into ``L`` (n × n work array).
@@ -88,7 +113,7 @@ def _solve_free(A, rhs, fc, state, v, L):  # noqa: ANN001, ANN202
     y = np.empty(m)
     for a in range(m):
         i = idx[a]
-        s = rhs[i] - fc[i] * state[i]
+        s = rhs[i] - level[i] * state[i]
         for c in range(a):
             s -= L[a, c] * y[c]
         y[a] = s / L[a, a]
@@ -100,15 +125,18 @@ def _solve_free(A, rhs, fc, state, v, L):  # noqa: ANN001, ANN202
 
 
 @numba.njit(cache=True)
-def sticking_step(q, v, M, b, h, u, ext, fv, fc, A, rhs, acc, L, state, max_iter):  # noqa: ANN001, ANN201, E501
+def sticking_step(q, v, M, b, h, u, ext, p, A, rhs, acc, L, state, level, max_iter):  # noqa: ANN001, ANN201, E501
     """Velocity-level step with set-valued Coulomb friction (joints can stick).
 
-    Solves (M/h + diag(Fv))·v⁺ = M·v/h + u + τ_ext − b − λ with λ_i ∈ Fc_i·Sgn(v⁺_i),
-    the optimality condition of the strictly convex ½v⁺ᵀAv⁺ − rhsᵀv⁺ + Σ Fc_i|v⁺_i|,
-    exactly, by an active-set iteration over which joints stick (v⁺_i = 0,
-    |λ_i| ≤ Fc_i) and which slide (λ_i = Fc_i·sgn v⁺_i), starting from the joints'
-    current motion. Then q ← q + h·v⁺. ``M`` may hold only its upper triangle (as
-    Pinocchio's CRBA leaves it). Writes (v⁺ − v)/h into ``acc``.
+    Solves (M/h + diag(Fv))·v⁺ = M·v/h + u + τ_ext − b − τ_cog(q) − λ with
+    λ_i ∈ g_i·Sgn(v⁺_i), the optimality condition of the strictly convex
+    ½v⁺ᵀAv⁺ − rhsᵀv⁺ + Σ g_i|v⁺_i|, exactly, by an active-set iteration over which
+    joints stick (v⁺_i = 0, |λ_i| ≤ g_i) and which slide (λ_i = g_i·sgn v⁺_i),
+    starting from the joints' current motion. The level g_i is the static level Fs_i
+    for a joint at rest (breakaway) and the Stribeck level g(q̇_i) at the current
+    speed for a sliding one (equal to Fc_i without a Stribeck effect). Then
+    q ← q + h·v⁺. ``M`` may hold only its upper triangle (as Pinocchio's CRBA leaves
+    it). Writes (v⁺ − v)/h into ``acc``.
 
     Returns:
         The number of active-set iterations (−1 if it did not settle, which the
@@ -120,12 +148,13 @@ def sticking_step(q, v, M, b, h, u, ext, fv, fc, A, rhs, acc, L, state, max_iter
         for j in range(n):
             mij = M[i, j] if i <= j else M[j, i]
             A[i, j] = mij * inv_h
-        A[i, i] += fv[i]
+        A[i, i] += p[i, FV]
     for i in range(n):
         s = 0.0
         for j in range(n):
             s += A[i, j] * v[j]
-        rhs[i] = s - fv[i] * v[i] + u[i] + ext[i] - b[i]
+        rhs[i] = s - p[i, FV] * v[i] + u[i] + ext[i] - b[i] - cogging_torque(q[i], p, i)
+        level[i] = p[i, FS] if v[i] == 0.0 else coulomb_level(v[i], p, i)
         acc[i] = v[i]
         if v[i] > 0.0:
             state[i] = 1
@@ -135,7 +164,7 @@ def sticking_step(q, v, M, b, h, u, ext, fv, fc, A, rhs, acc, L, state, max_iter
             state[i] = 0
     used = -1
     for it in range(1, max_iter + 1):
-        _solve_free(A, rhs, fc, state, v, L)
+        _solve_free(A, rhs, level, state, v, L)
         worst, worst_i, worst_state = 0.0, -1, 0
         for i in range(n):
             if state[i] != 0:
@@ -147,8 +176,8 @@ def sticking_step(q, v, M, b, h, u, ext, fv, fc, A, rhs, acc, L, state, max_iter
                 lam = rhs[i]
                 for j in range(n):
                     lam -= A[i, j] * v[j]
-                excess = abs(lam) - fc[i]
-                if excess > 1e-12 * (1.0 + fc[i]) and excess > worst:
+                excess = abs(lam) - level[i]
+                if excess > 1e-12 * (1.0 + level[i]) and excess > worst:
                     worst, worst_i, worst_state = excess, i, (1 if lam > 0.0 else -1)
         if worst_i < 0:
             used = it
@@ -162,16 +191,19 @@ def sticking_step(q, v, M, b, h, u, ext, fv, fc, A, rhs, acc, L, state, max_iter
 
 def warm_up() -> None:
     """Compile every kernel once (numba caches the machine code on disk)."""
-    z = np.zeros(1)
-    drive_torque(z, z, z, z, z, z.copy())
-    semi_implicit_euler_step(z.copy(), z.copy(), z, 1e-3, z, z, z, z, z.copy())
+    z, p = np.zeros(1), np.zeros((1, 9))
+    p[0, 3] = 1.0
+    drive_torque(z, z, z, z, p, z.copy())
+    semi_implicit_euler_step(z.copy(), z.copy(), z, 1e-3, z, z, p, z.copy())
+    lugre_drive_torque(z, z, z, z, z, p, z.copy())
+    semi_implicit_euler_lugre_step(z.copy(), z.copy(), z.copy(), z, 1e-3, z, z, p, z.copy())
     buffers = [z.copy() for _ in range(4)]
-    rk4_first_stage(z, z, z, 0.5, *buffers, z, z, z, z, z.copy())
-    rk4_next_stage(z, z, z, 0.5, *buffers, z, z, z, z, z.copy())
-    rk4_final(z.copy(), z.copy(), z, 1e-3, z, z, z, z, z, z, z, z.copy())
+    rk4_first_stage(z, z, z, 0.5, *buffers, z, z, p, z.copy())
+    rk4_next_stage(z, z, z, 0.5, *buffers, z, z, p, z.copy())
+    rk4_final(z.copy(), z.copy(), z, 1e-3, z, z, z, z, z, p, z.copy())
     eye = np.eye(1)
     state = np.zeros(1, dtype=np.int64)
     sticking_step(
-        z.copy(), z.copy(), eye, z, 1e-3, z, z, z, z, eye.copy(), z.copy(), z.copy(),
-        eye.copy(), state, 10,
+        z.copy(), z.copy(), eye, z, 1e-3, z, z, p, eye.copy(), z.copy(), z.copy(),
+        eye.copy(), state, z.copy(), 10,
     )  # fmt: skip

@@ -8,10 +8,12 @@ improvement over TDC (Remark 4), and writes everything into one output directory
 from __future__ import annotations
 
 import json
+import multiprocessing
 import os
 import shutil
 import tempfile
 from collections.abc import Callable, Sequence
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -20,7 +22,7 @@ from fcc_pin.config import RunConfig, apply_overrides, config_from_dict, config_
 from fcc_pin.errors import ConfigError, OutputExistsError
 from fcc_pin.metrics import Metrics, compute_metrics, improvement
 from fcc_pin.result import Result
-from fcc_pin.robot import load_robot_from_config
+from fcc_pin.robot import Robot, load_robot_from_config
 from fcc_pin.simulation import simulate
 
 SCENARIOS: dict[str, float] = {"none": 0.0, "normal": 50.0, "significant": 100.0}
@@ -107,11 +109,60 @@ def scenario_config(base: RunConfig, scenario: str, controller: str) -> RunConfi
     return config_from_dict(data)
 
 
+_WORKER_ROBOTS: dict[str, Robot] = {}
+
+
+def _simulate_job(config: RunConfig) -> Result:
+    """Run one configuration in a worker, loading each robot once per process."""
+    key = json.dumps(config_to_dict(config.robot), sort_keys=True)
+    if key not in _WORKER_ROBOTS:
+        _WORKER_ROBOTS[key] = load_robot_from_config(config.robot)
+    return simulate(config, robot=_WORKER_ROBOTS[key])
+
+
+def process_pool(workers: int | None = None) -> ProcessPoolExecutor:
+    """A pool of ``workers`` (default: all cores) spawned processes for simulations."""
+    count = workers or os.cpu_count() or 1
+    return ProcessPoolExecutor(count, mp_context=multiprocessing.get_context("spawn"))
+
+
+def run_configs(
+    configs: dict[Any, RunConfig],
+    executor: Executor | None = None,
+    progress: Callable[[Any, Result], None] | None = None,
+) -> dict[Any, Result]:
+    """Simulate many configurations, in parallel when an executor is given.
+
+    Args:
+        configs: Key → configuration.
+        executor: Where to run them; ``None`` runs them here, one after the other.
+        progress: Called with (key, result) as each run finishes.
+
+    Returns:
+        Key → result, in the order of ``configs``.
+    """
+    results: dict[Any, Result] = {}
+    if executor is None:
+        for key, config in configs.items():
+            results[key] = _simulate_job(config)
+            if progress is not None:
+                progress(key, results[key])
+    else:
+        futures = {executor.submit(_simulate_job, config): key for key, config in configs.items()}
+        for future in as_completed(futures):
+            key = futures[future]
+            results[key] = future.result()
+            if progress is not None:
+                progress(key, results[key])
+    return {key: results[key] for key in configs}
+
+
 def run_reproduction(
     base: RunConfig | None = None,
     scenarios: Sequence[str] = tuple(SCENARIOS),
     controllers: Sequence[str] = CONTROLLER_ORDER,
     progress: Callable[[str], None] | None = None,
+    executor: Executor | None = None,
 ) -> Reproduction:
     """Simulate every (scenario, controller) pair.
 
@@ -120,28 +171,33 @@ def run_reproduction(
         scenarios: Scenario names (``none``, ``normal``, ``significant``).
         controllers: Controller names; each runs with its own default gains.
         progress: Called with a one-line message after each run.
+        executor: Runs the simulations in parallel (e.g. :func:`process_pool`).
 
     Returns:
         The reproduction.
     """
     base = default_base_config() if base is None else base
-    robot = load_robot_from_config(base.robot)
+    configs = {
+        (scenario, name): scenario_config(base, scenario, name)
+        for scenario in scenarios
+        for name in controllers
+    }
+    done = 0
+
+    def report(key: tuple[str, str], result: Result) -> None:
+        nonlocal done
+        done += 1
+        if progress is not None:
+            rms = compute_metrics(result).RMS
+            progress(
+                f"[{done}/{len(configs)}] {key[0]:<11} {key[1]:<5} "
+                f"RMS = {', '.join(f'{x:.3e}' for x in rms)} rad  ({result.wall_time:.2f} s)"
+            )
+
     reproduction = Reproduction(base=base)
-    total, done = len(scenarios) * len(controllers), 0
-    for scenario in scenarios:
-        for name in controllers:
-            config = scenario_config(base, scenario, name)
-            result = simulate(config, robot=robot)
-            metrics = compute_metrics(result)
-            reproduction.metrics.setdefault(scenario, {})[name] = metrics
-            reproduction.results.setdefault(scenario, {})[name] = result
-            done += 1
-            if progress is not None:
-                progress(
-                    f"[{done}/{total}] {scenario:<11} {name:<5} "
-                    f"RMS = {', '.join(f'{x:.3e}' for x in metrics.RMS)} rad  "
-                    f"({result.wall_time:.2f} s)"
-                )
+    for (scenario, name), result in run_configs(configs, executor, report).items():
+        reproduction.metrics.setdefault(scenario, {})[name] = compute_metrics(result)
+        reproduction.results.setdefault(scenario, {})[name] = result
     return reproduction
 
 

@@ -17,6 +17,7 @@ import numpy as np
 from fcc_pin.config import InitialConfig, RunConfig
 from fcc_pin.controllers import OBS_ROWS, Controller, make_controller
 from fcc_pin.controllers.base import U
+from fcc_pin.disturbance import disturbance_table, payload_change
 from fcc_pin.errors import ConfigError, SimulationDivergedError
 from fcc_pin.friction import JointFriction
 from fcc_pin.plant import Plant
@@ -126,13 +127,15 @@ def simulate(
         period,
         config.sim.substeps,
         per_joint(config.plant.external_torque, n, "plant.external_torque"),
+        disturbance_table(config.plant.disturbance, n, n_steps, period, config.sim.substeps),
+        payload_change(config.plant.payload, robot),
     )
     q0, dq0 = initial_state(config.initial, q_des[0], dq_des[0])
     plant.reset(q0, dq0)
     if controller is None:
         controller = make_controller(config.controller, n, period)
     controller.start(n_steps)
-    sensor = Sensor(config.sensing.acceleration, n, period)
+    sensor = Sensor(config.sensing, n, period, n_steps, config.sim.seed)
     sensor.start(q0, dq0)
 
     obs = np.zeros((OBS_ROWS, n))

@@ -24,7 +24,7 @@ def test_reproduce_writes_results_json_in_the_documented_shape(tmp_path, capsys)
     run = out / "runs" / "normal" / "fcc"
     assert (run / "timeseries.npz").is_file()
     cfg = json.loads((run / "config.json").read_text())["config"]
-    assert cfg["plant"]["friction"] == {"fv": 50.0, "fc": 50.0}
+    assert (cfg["plant"]["friction"]["fv"], cfg["plant"]["friction"]["fc"]) == (50.0, 50.0)
     table = capsys.readouterr().out
     assert "(96.105)" in table and "significant" in table
 

@@ -12,7 +12,7 @@ TABLE1 = PaperArmParams()
 
 
 def make_plant(robot, integrator, fv=0.0, fc=0.0, substeps=10, period=1e-3):
-    friction = JointFriction(fv=np.full(2, fv), fc=np.full(2, fc))
+    friction = JointFriction.viscous_coulomb(np.full(2, fv), np.full(2, fc))
     return Plant(robot, friction, integrator, period, substeps)
 
 

@@ -4,6 +4,11 @@ u = Ĥ + M̄·(q̈_d + (k1 + k2)·ė + k1·k2·e + f),  s = ė + k1·e,
 f_i = θ_iᵀψ(s_i) (adaptive fuzzy logic system), θ̇_i = η_i·s_i·ψ(s_i) (eq. 26),
 discretised with the control period: θ_{k+1} = θ_k + L·η·s_k·ψ(s_k).
 
+Eq. 26 has no leakage or bound, so with measurement noise θ can drift without limit.
+Two standard, opt-in remedies keep it bounded: σ-modification (``leakage`` σ,
+θ̇ = η·s·ψ − σ·θ) and projection onto the box |θ_m| ≤ ``theta_max`` (clipping after
+each step; with θ* inside the box it never increases the Lyapunov function of eq. 28).
+
 With η = 0 and θ(0) = 0 it is TDC bit for bit. With η = 0 and θ(0) set to rule
 outputs it is a fixed fuzzy TDE controller (TDE-FLS).
 
@@ -36,6 +41,8 @@ class FCCConfig(TdeConfig):
         width: Set width as a fraction of the centre spacing.
         theta0: Initial rule outputs θ(0) (rad/s²): one value for all sets, or one per
             set (shared by all joints).
+        leakage: σ-modification rate σ per joint (1/s); 0 is the paper's eq. 26.
+        theta_max: Projection bound on every |θ_m| (rad/s²); unset means unbounded.
     """
 
     name: Literal["fcc"] = "fcc"
@@ -44,10 +51,12 @@ class FCCConfig(TdeConfig):
     n_sets: int = field(default=5, metadata={"ge": 1, "doc": "sets"})
     width: float = field(default=1.0, metadata=gt0("× spacing"))
     theta0: Vector = 0.0
+    leakage: Vector = field(default=0.0, metadata=ge0("1/s"))
+    theta_max: float | None = field(default=None, metadata=gt0("rad/s²"))
 
 
 @numba.njit(cache=True)
-def _fcc_law(obs, mbar, k1, kd, kp, eta, period, centres, widths, theta, psi, k, f_log, s_log, out):  # noqa: ANN001, ANN202, E501
+def _fcc_law(obs, mbar, k1, kd, kp, eta, leak, bound, period, centres, widths, theta, psi, k, f_log, s_log, out):  # noqa: ANN001, ANN202, E501
     for i in range(out.shape[0]):
         e = obs[Q_D, i] - obs[Q, i]
         s = (obs[DQ_D, i] - obs[DQ, i]) + k1[i] * e
@@ -59,8 +68,14 @@ def _fcc_law(obs, mbar, k1, kd, kp, eta, period, centres, widths, theta, psi, k,
             desired_error_dynamics(obs, kd, kp, i) + f
         )
         gain = period * eta[i] * s
+        decay = 1.0 - period * leak[i]
         for j in range(psi.shape[1]):
-            theta[i, j] += gain * psi[i, j]
+            value = decay * theta[i, j] + gain * psi[i, j]
+            if value > bound:
+                value = bound
+            elif value < -bound:
+                value = -bound
+            theta[i, j] = value
         f_log[k, i] = f
         s_log[k, i] = s
 
@@ -79,6 +94,8 @@ class FCC(Controller):
             n_joints, config.n_sets, s_max, config.width
         )
         self.theta0 = per_joint(config.theta0, config.n_sets, "controller.theta0", "fuzzy set")
+        self.leakage = per_joint(config.leakage, n_joints, "controller.leakage")
+        self.theta_max = np.inf if config.theta_max is None else float(config.theta_max)
         self.theta = np.empty((n_joints, config.n_sets))
         self._psi = np.empty((n_joints, config.n_sets))
         self.start(1)
@@ -93,7 +110,7 @@ class FCC(Controller):
         """Write u_k (N·m) into ``out`` and advance θ by one adaptation step."""
         g, p = self.gains, self.partition
         _fcc_law(
-            obs, g.mbar, g.k1, g.kd, g.kp, self.eta, self.period,
+            obs, g.mbar, g.k1, g.kd, g.kp, self.eta, self.leakage, self.theta_max, self.period,
             p.centres, p.widths, self.theta, self._psi, k, self._f, self._s, out,
         )  # fmt: skip
 
