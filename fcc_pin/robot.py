@@ -13,6 +13,7 @@ import contextlib
 import difflib
 import os
 import tempfile
+import xml.etree.ElementTree as ET
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -121,9 +122,44 @@ def _reason(exc: Exception, c_lines: Sequence[str]) -> str:
     return detail or type(exc).__name__
 
 
+def _prevalidate_urdf(path: Path) -> None:
+    """Catch what urdfdom misreports or silently accepts: bad XML, zero axes, loops."""
+    where = f"robot.urdf = {str(path)!r}"
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise RobotLoadError(f"{where}: not well-formed XML ({exc})") from None
+    if root.tag != "robot":
+        raise RobotLoadError(f"{where}: the root element is <{root.tag}>: expected <robot>")
+    parent_of: dict[str, str] = {}
+    for joint in root.iter("joint"):
+        name = joint.get("name", "?")
+        axis = joint.find("axis")
+        if axis is not None and joint.get("type") in ("revolute", "continuous", "prismatic"):
+            try:
+                xyz = [float(x) for x in axis.get("xyz", "1 0 0").split()]
+            except ValueError:
+                xyz = []
+            if len(xyz) != 3 or not np.all(np.isfinite(xyz)) or np.linalg.norm(xyz) == 0.0:
+                raise RobotLoadError(
+                    f"{where}: joint {name!r} has axis xyz={axis.get('xyz')!r}: "
+                    "expected three numbers, not all zero"
+                )
+        child = joint.find("child")
+        link = child.get("link") if child is not None else None
+        if link is not None and link in parent_of:
+            raise RobotLoadError(
+                f"{where}: link {link!r} is the child of both joint {parent_of[link]!r} and "
+                f"joint {name!r}, a kinematic loop: expected a tree (URDF cannot close loops)"
+            )
+        if link is not None:
+            parent_of[link] = name
+
+
 def _load_urdf(path: Path, package_dirs: Sequence[str]) -> tuple[pin.Model, pin.GeometryModel]:
     if not path.is_file():
         raise RobotLoadError(f"robot.urdf = {str(path)!r}: no such file")
+    _prevalidate_urdf(path)
     with _captured_c_stderr() as c_lines:
         try:
             model = pin.buildModelFromUrdf(str(path))
@@ -162,10 +198,14 @@ def _load_erd(name: str) -> tuple[pin.Model, pin.GeometryModel, str]:
     names = erd_robot_names()
     if name not in names:
         close = difflib.get_close_matches(name, names, n=3, cutoff=0.5)
-        hint = f"did you mean {', '.join(repr(c) for c in close)}? " if close else ""
+        hint = (
+            f"did you mean {', '.join(repr(c) for c in close)}?"
+            if close
+            else f"known: {', '.join(names)}"
+        )
         raise RobotLoadError(
             f"robot.name = {name!r}: not the shipped {PAPER_ARM!r} nor a robot of "
-            f"example-robot-data; {hint}(known: {', '.join(names)})"
+            f"example-robot-data; {hint}"
         )
     with _captured_c_stderr() as c_lines:
         try:
