@@ -25,6 +25,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         prepare_output,
         process_pool,
         run_reproduction,
+        write_animations,
         write_reproduction,
     )
 
@@ -36,6 +37,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         with process_pool(args.jobs) as pool:
             reproduction = run_reproduction(base, progress=_progress, executor=pool)
         write_reproduction(reproduction, staging)
+        write_animations(reproduction, staging)
+        _progress("wrote one HTML animation per scenario")
         commit_output(target, staging)
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
@@ -54,6 +57,11 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     metrics = compute_metrics(result)
     if args.save:
         result.save(args.save)
+    if args.html:
+        from fcc_pin.viz import export_result_html
+
+        export_result_html(result, args.html, time_scale=args.time_scale)
+        _progress(f"wrote {args.html} (open it in a browser; it plays offline)")
     if args.json:
         payload = {
             "metrics": metrics.to_dict(),
@@ -78,7 +86,23 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         )
     if args.save:
         print(f"saved {args.save}/timeseries.npz and config.json")
+    if args.view:
+        _view_live(result, args.time_scale)
     return 0
+
+
+def _view_live(result: object, time_scale: float) -> None:
+    """Serve the animation on 127.0.0.1 until Ctrl-C."""
+    from fcc_pin.viz import play, start_server
+
+    with start_server() as viewer:
+        play(result, viewer=viewer, time_scale=time_scale, repetitions=1000)
+        print(f"meshcat: open {viewer.url} (this machine only); Ctrl-C to stop", flush=True)
+        try:
+            while True:
+                time.sleep(1.0)
+        except KeyboardInterrupt:
+            print("\nviewer stopped")
 
 
 def _cmd_robustness(args: argparse.Namespace) -> int:
@@ -151,6 +175,11 @@ def build_parser() -> argparse.ArgumentParser:
     config_args(sim)
     sim.add_argument("--json", action="store_true", help="print metrics + config as JSON")
     sim.add_argument("--save", metavar="DIR", help="save time series and config into DIR")
+    sim.add_argument("--view", action="store_true", help="animate in the browser (meshcat)")
+    sim.add_argument("--html", metavar="FILE", help="export the animation as offline HTML")
+    sim.add_argument(
+        "--time-scale", type=float, default=1.0, help="animation speed (0.5 = half speed)"
+    )
     sim.set_defaults(func=_cmd_simulate)
 
     chk = sub.add_parser("check-model", help="closed form (eqs. 38-41) vs Pinocchio")

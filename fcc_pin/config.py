@@ -111,9 +111,14 @@ class FrictionConfig:
         cogging_amplitude: Amplitude A of the cogging torque A·sin(N·q + φ) (N·m).
         cogging_cycles: Cogging cycles N per revolution.
         cogging_phase: Cogging phase φ (rad).
+        scale: ``"absolute"`` (values in N·m, N·m·s/rad) or ``"effort"``: fc, fs and
+            cogging_amplitude are fractions of each joint's effort limit, and fv is the
+            fraction of the effort limit reached at the joint's velocity limit — a
+            way to give any arm comparable friction without knowing its sizes.
     """
 
     model: Literal["static", "lugre"] = "static"
+    scale: Literal["absolute", "effort"] = "absolute"
     fv: Vector = field(default=0.0, metadata=ge0("N·m·s/rad"))
     fc: Vector = field(default=0.0, metadata=ge0("N·m"))
     fs: Vector | None = field(default=None, metadata=ge0("N·m"))

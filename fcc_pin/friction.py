@@ -48,15 +48,42 @@ class JointFriction:
     model: str = "static"
 
     @classmethod
-    def from_config(cls, config: object, n_joints: int) -> JointFriction:
+    def from_config(
+        cls,
+        config: object,
+        n_joints: int,
+        effort_limit: np.ndarray | None = None,
+        velocity_limit: np.ndarray | None = None,
+    ) -> JointFriction:
         """Build from a :class:`~fcc_pin.config.FrictionConfig` for ``n_joints`` joints.
 
+        Args:
+            config: The friction config.
+            n_joints: Number of joints.
+            effort_limit: Effort limits (N·m), needed when ``config.scale == "effort"``.
+            velocity_limit: Velocity limits (rad/s), same.
+
         Raises:
-            ConfigError: When a static level is below the Coulomb level.
+            ConfigError: When a static level is below the Coulomb level, or effort
+                scaling is asked for on joints without finite limits.
         """
+        scale = {key: np.ones(n_joints) for key in ("fc", "fs", "cogging_amplitude", "fv")}
+        if getattr(config, "scale", "absolute") == "effort":
+            effort = np.full(n_joints, np.inf) if effort_limit is None else effort_limit
+            speed = np.full(n_joints, np.inf) if velocity_limit is None else velocity_limit
+            if not (np.all(np.isfinite(effort)) and np.all(np.isfinite(speed))):
+                raise ConfigError(
+                    'plant.friction.scale = "effort": expected finite effort and velocity '
+                    f"limits on every joint (effort {effort.tolist()}, velocity "
+                    f"{speed.tolist()}); give absolute values instead"
+                )
+            for key in ("fc", "fs", "cogging_amplitude"):
+                scale[key] = np.asarray(effort, dtype=float)
+            scale["fv"] = np.asarray(effort, dtype=float) / np.asarray(speed, dtype=float)
 
         def get(key: str) -> np.ndarray:
-            return per_joint(getattr(config, key), n_joints, f"plant.friction.{key}")
+            values = per_joint(getattr(config, key), n_joints, f"plant.friction.{key}")
+            return values * scale[key] if key in scale else values
 
         fc = get("fc")
         fs = fc.copy() if config.fs is None else get("fs")  # type: ignore[attr-defined]

@@ -260,6 +260,22 @@ def commit_output(target: Path, staging: Path) -> None:
     os.replace(staging, target)
 
 
+def write_animations(
+    reproduction: Reproduction, directory: Path, controller: str = "fcc"
+) -> list[Path]:
+    """One offline HTML animation per scenario (``controller``'s run, desired as ghost)."""
+    from fcc_pin.viz import export_result_html
+
+    paths = []
+    (directory / "animations").mkdir(exist_ok=True)
+    for scenario, by_ctrl in reproduction.results.items():
+        name = controller if controller in by_ctrl else next(iter(by_ctrl))
+        path = directory / "animations" / f"{scenario}_{name}.html"
+        export_result_html(by_ctrl[name], path)
+        paths.append(path)
+    return paths
+
+
 def write_reproduction(reproduction: Reproduction, directory: Path) -> None:
     """Write ``results.json``, ``table.txt`` and every run's time series + config."""
     (directory / "results.json").write_text(json.dumps(reproduction.to_json(), indent=2) + "\n")

@@ -122,7 +122,9 @@ def simulate(
     reference = np.ascontiguousarray(np.stack([q_des, dq_des, ddq_des], axis=1))
     plant = Plant(
         robot,
-        JointFriction.from_config(config.plant.friction, n),
+        JointFriction.from_config(
+            config.plant.friction, n, robot.effort_limit, robot.velocity_limit
+        ),
         config.plant.integrator,
         period,
         config.sim.substeps,
