@@ -2,9 +2,12 @@
 
 The paper gives M̄, k1 and k2 but not η, the fuzzy sets or θ(0). This script runs
 the three friction scenarios for a grid of (η, s_max) and prints, per pair, the
-variance improvement over TDC (Remark 4) per joint and scenario, the worst RMS error
-and the chattering measure mean|Δu| relative to TDC's. It justifies the defaults of
-``FCCConfig``. Usage: ``python benchmarks/sweep_fcc.py [--quick]``.
+variance improvement over TDC (Remark 4) per joint and scenario, the mean and worst
+RMS error and the chattering measure mean|Δu| relative to TDC's (the worst joint and
+scenario), so FCC can be tuned with the same protocol as the baselines in
+``benchmarks/tune_baselines.py`` (lowest mean RMS subject to mean|Δu| ≤ 2× TDC's and
+no divergence). It justifies the defaults of ``FCCConfig``.
+Usage: ``python benchmarks/sweep_fcc.py [--quick] [--fine]``.
 """
 
 from __future__ import annotations
@@ -22,6 +25,8 @@ from fcc_pin.reproduce import SCENARIOS, default_base_config, scenario_config
 
 ETAS = (0.0, 100.0, 300.0, 1000.0, 2000.0, 5000.0, 10000.0, 30000.0, 100000.0)
 SPANS = (0.02, 0.05, 0.1, 0.2, 0.5, 1.0)
+FINE_ETAS = (2000.0, 3000.0, 5000.0, 7000.0, 10000.0, 15000.0)
+FINE_SPANS = (0.1, 0.2, 0.5, 1.0, 2.0)
 
 
 def _run(job: tuple[str, str, float, float]) -> tuple[tuple[str, float, float], object]:
@@ -39,16 +44,17 @@ def _run(job: tuple[str, str, float, float]) -> tuple[tuple[str, float, float], 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--quick", action="store_true", help="coarser grid")
+    parser.add_argument("--fine", action="store_true", help="the grid around the optimum")
     args = parser.parse_args()
-    etas = ETAS[::2] if args.quick else ETAS
-    spans = SPANS[::2] if args.quick else SPANS
+    etas = FINE_ETAS if args.fine else (ETAS[::2] if args.quick else ETAS)
+    spans = FINE_SPANS if args.fine else (SPANS[::2] if args.quick else SPANS)
     jobs = [(s, "tdc", 0.0, 0.0) for s in SCENARIOS]
     jobs += [(s, "fcc", e, w) for s, e, w in itertools.product(SCENARIOS, etas, spans)]
     with mp.get_context("spawn").Pool(2) as pool:
         out = dict(pool.map(_run, jobs))
     tdc = {s: out[(s, 0.0, 0.0)] for s in SCENARIOS}
     print(f"{'eta':>8} {'s_max':>6}  " + "  ".join(f"{s + ' ΔVar% j1/j2':>22}" for s in SCENARIOS)
-          + f"  {'mean ΔVar%':>10} {'worst RMS':>10} {'Δu/TDC':>7}")
+          + f"  {'mean ΔVar%':>10} {'mean RMS':>10} {'worst RMS':>10} {'Δu/TDC':>7}")
     for eta, s_max in itertools.product(etas, spans):
         cells, gains, rms, chatter = [], [], [], []
         for s in SCENARIOS:
@@ -60,11 +66,13 @@ def main() -> None:
             g = improvement(tdc[s].Var, m.Var)
             gains.extend(g)
             rms.extend(m.RMS)
-            chatter.append(np.mean(m.mean_du) / np.mean(tdc[s].mean_du))
+            chatter.append(float(np.max(np.divide(m.mean_du, tdc[s].mean_du))))
             cells.append(f"{g[0]:10.2f} /{g[1]:10.2f}")
-        worst = max(rms) if rms else np.nan
+        worst = max(rms) if len(rms) == 2 * len(SCENARIOS) else np.nan
+        mean = np.mean(rms) if len(rms) == 2 * len(SCENARIOS) else np.nan
         print(f"{eta:8g} {s_max:6g}  " + "  ".join(cells)
-              + f"  {np.mean(gains):10.2f} {worst:10.3e} {max(chatter, default=np.nan):7.2f}")
+              + f"  {np.mean(gains):10.2f} {mean:10.3e} {worst:10.3e}"
+              + f" {max(chatter, default=np.nan):7.2f}")
 
 
 if __name__ == "__main__":

@@ -18,7 +18,13 @@ Protocol (the same for every baseline):
   to show what a perfect rigid-body model buys and what friction costs.
 
 Run: ``PYTHONPATH=. python benchmarks/tune_baselines.py [--processes 2] [--quick]
-[--json out.json]``. It prints one table per controller (best first) and a summary.
+[--json out.json] [--set KEY=VALUE ...]``. It prints one table per controller (best
+first) and a summary; a full run is 750 simulations, ~4.5 min on 2 processes.
+
+Caveat: the winners sit at the chattering bound with high gains (NTSM K1 = 1e4, FLS
+κ = 1500) that are tuned for ideal sensing; with differentiated encoder signals or a
+one-sample delay they chatter (as does FCC). ``--set sensing.delay=1`` reruns the
+search under such a case.
 """
 
 from __future__ import annotations
@@ -58,7 +64,7 @@ CHATTER_FACTOR = 2.0
 """Allowed mean|Δu| relative to TDC's, per joint and scenario."""
 
 GRIDS: dict[str, dict[str, Sequence[float]]] = {
-    "ivf": {"Gamma": (0.5, 1, 2, 3, 5, 7, 10, 12, 15, 20, 30)},
+    "ivf": {"Gamma": (0.5, 1, 2, 3, 5, 7, 8, 9, 10, 12, 15, 20, 30)},
     "fls": {
         "kappa": (30, 100, 300, 1000, 1500, 2000, 3000),
         "s_max": (0.01, 0.03, 0.1, 0.3, 1.0),
@@ -121,8 +127,8 @@ def judge(entry: dict[str, Any], reference: dict[str, Any]) -> dict[str, Any]:
         return entry
     ratios = [
         du / ref_du
-        for r, ref in zip(rows, reference["scenarios"])
-        for du, ref_du in zip(r["mean_du"], ref["mean_du"])
+        for r, ref in zip(rows, reference["scenarios"], strict=True)
+        for du, ref_du in zip(r["mean_du"], ref["mean_du"], strict=True)
     ]
     entry["score"] = float(np.mean([r["RMS"] for r in rows]))
     entry["du_ratio"] = float(max(ratios))
@@ -134,7 +140,7 @@ def judge(entry: dict[str, Any], reference: dict[str, Any]) -> dict[str, Any]:
 def grid(space: dict[str, Sequence[float]]) -> list[dict[str, float]]:
     """All combinations of a parameter grid."""
     keys = list(space)
-    return [dict(zip(keys, values)) for values in itertools.product(*space.values())]
+    return [dict(zip(keys, values, strict=True)) for values in itertools.product(*space.values())]
 
 
 def run_all(jobs: list[tuple[str, dict[str, float]]], pool: Any) -> list[dict[str, Any]]:
@@ -162,9 +168,8 @@ def print_table(title: str, entries: list[dict[str, Any]], limit: int | None = N
             continue
         cells = " ".join(f"{np.mean(r['RMS']):10.3e}" for r in e["scenarios"])
         status = "ok" if e["feasible"] else e["why"]
-        print(
-            f"{fmt_params(e['params']):44s} {e['score']:9.3e} {cells} {e['du_ratio']:7.2f}  {status}"
-        )
+        params = fmt_params(e["params"])
+        print(f"{params:44s} {e['score']:9.3e} {cells} {e['du_ratio']:7.2f}  {status}")
     if limit is not None and len(entries) > limit:
         print(f"... {len(entries) - limit} more")
 
@@ -182,7 +187,15 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--quick", action="store_true", help="tiny grids (smoke test)")
     parser.add_argument("--json", help="write every evaluated point to this file")
     parser.add_argument("--top", type=int, default=15, help="rows per table")
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="extra config override for every run (e.g. sensing.delay=1)",
+    )
     args = parser.parse_args(argv)
+    BASE.extend(args.set)  # before the pool forks, so workers see it
     grids, stage2 = (QUICK, QUICK_STAGE2) if args.quick else (GRIDS, NTSM_STAGE2)
 
     started = time.perf_counter()

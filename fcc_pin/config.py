@@ -71,7 +71,8 @@ class TrajectoryConfig:
         kind: Reference family: ``"sine"`` (the paper's) or ``"quintic"``.
         amplitude: Sine amplitude per joint (rad).
         frequency: Sine frequency per joint (Hz); the paper's 0.5π rad/s is 0.25 Hz.
-        offset: Sine offset per joint (rad).
+        offset: Sine offset per joint (rad); unset means the robot's home posture
+            (zero for the paper's arm, example-robot-data's reference posture else).
         phase: Sine phase per joint (rad).
         waypoints: Quintic waypoints, one position vector per waypoint (rad); a scalar
             row applies to every joint. At least two.
@@ -86,11 +87,11 @@ class TrajectoryConfig:
     kind: Literal["sine", "quintic"] = "sine"
     amplitude: Vector = 2.0
     frequency: Vector = field(default=0.25, metadata=gt0("Hz"))
-    offset: Vector = 0.0
+    offset: Vector | None = None
     phase: Vector = 0.0
     waypoints: tuple[Vector, ...] = ()
     segment_time: Vector = field(default=1.0, metadata=gt0("s"))
-    limit_policy: Literal["refuse", "scale"] = "refuse"
+    limit_policy: Literal["refuse", "scale"] = "scale"
 
 
 @dataclass
@@ -327,6 +328,10 @@ def _convert(value: Any, tp: Any, key: str, meta: Mapping[str, Any]) -> Any:
         options = tuple(o for o in typing.get_args(tp) if o is not type(None))
         if len(options) < len(typing.get_args(tp)) and (value is None or value == "none"):
             return None
+        literals = [o for o in options if typing.get_origin(o) is Literal]
+        if isinstance(value, str) and literals:
+            return _convert(value, literals[0], key, meta)
+        options = tuple(o for o in options if typing.get_origin(o) is not Literal)
         if set(options) == {float, tuple[float, ...]}:  # a Vector: scalar or per joint
             if _is_number(value):
                 return _convert(value, float, key, meta)

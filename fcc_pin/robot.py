@@ -45,6 +45,9 @@ class Robot:
         velocity_limit: Velocity limits (rad/s or m/s; inf when unbounded).
         effort_limit: Effort limits (N·m or N; inf when the URDF gives none or zero).
         end_effector_frame: Name of the frame used as end effector.
+        home: Home configuration (rad or m): example-robot-data's reference posture,
+            else zero clipped into the limits (the mid-range where zero is outside).
+            The default reference oscillates about it.
         package_dirs: Directories searched for ``package://`` meshes.
     """
 
@@ -58,6 +61,7 @@ class Robot:
     velocity_limit: np.ndarray
     effort_limit: np.ndarray
     end_effector_frame: str
+    home: np.ndarray
     package_dirs: tuple[str, ...] = field(default=())
 
     @property
@@ -192,7 +196,7 @@ def _load_urdf(path: Path, package_dirs: Sequence[str]) -> tuple[pin.Model, pin.
     return model, visual
 
 
-def _load_erd(name: str) -> tuple[pin.Model, pin.GeometryModel, str]:
+def _load_erd(name: str) -> tuple[pin.Model, pin.GeometryModel, str, np.ndarray]:
     import example_robot_data as erd
 
     names = erd_robot_names()
@@ -216,7 +220,9 @@ def _load_erd(name: str) -> tuple[pin.Model, pin.GeometryModel, str]:
                 f"({_reason(exc, c_lines)})"
             ) from None
     source = getattr(wrapper, "urdf", None) or f"example-robot-data:{name}"
-    return wrapper.model, wrapper.visual_model, str(source)
+    q0 = getattr(wrapper, "q0", None)
+    q0 = pin.neutral(wrapper.model) if q0 is None else np.asarray(q0, dtype=float)
+    return wrapper.model, wrapper.visual_model, str(source), q0
 
 
 def _lock_joints(
@@ -310,6 +316,25 @@ def _limits(model: pin.Model) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nd
     return lower, upper, velocity, effort
 
 
+def _home(
+    model: pin.Model,
+    full_names: list[str],
+    q_full: np.ndarray | None,
+    lower: np.ndarray,
+    upper: np.ndarray,
+) -> np.ndarray:
+    """Home posture of the (reduced) model: the full model's q0 where given, else 0."""
+    home = np.zeros(model.nq)
+    if q_full is not None:
+        # q0 of the full model: joints keep their names in the reduced model; 1-DoF only
+        for j in range(1, model.njoints):
+            full = full_names.index(model.names[j])
+            home[j - 1] = q_full[full - 1] if full - 1 < q_full.shape[0] else 0.0
+    outside = (home < lower) | (home > upper)
+    home[outside] = 0.5 * (lower[outside] + upper[outside])
+    return home
+
+
 def load_robot(
     name: str = PAPER_ARM,
     urdf: str | os.PathLike[str] | None = None,
@@ -335,6 +360,7 @@ def load_robot(
     Raises:
         RobotLoadError: With a one-line reason when the robot cannot be used.
     """
+    q_home = None
     if urdf is not None:
         path = Path(urdf).expanduser()
         model, visual = _load_urdf(path, package_dirs)
@@ -344,13 +370,15 @@ def load_robot(
         model, visual = _load_urdf(path, package_dirs)
         source, display, where = str(path), PAPER_ARM, f"robot.name = {name!r}"
     else:
-        model, visual, source = _load_erd(name)
+        model, visual, source, q_home = _load_erd(name)
         display, where = name, f"robot.name = {name!r}"
+    full_names = list(model.names)
     if model.joints[1].shortname() == "JointModelFreeFlyer" if model.njoints > 1 else False:
         raise RobotLoadError(f"{where}: has a floating base; expected a fixed-base arm")
     model, visual = _lock_joints(model, visual, locked_joints, locked_positions)
     _check_arm(model, where)
     lower, upper, velocity, effort = _limits(model)
+    home = _home(model, full_names, q_home, lower, upper)
     frames = [f.name for f in model.frames]
     if end_effector:
         if not model.existFrame(end_effector):
@@ -371,6 +399,7 @@ def load_robot(
         velocity_limit=velocity,
         effort_limit=effort,
         end_effector_frame=ee,
+        home=home,
         package_dirs=tuple(str(d) for d in package_dirs),
     )
 

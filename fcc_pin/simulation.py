@@ -10,11 +10,12 @@ non-finite or runaway state stops the run with :class:`SimulationDivergedError`.
 from __future__ import annotations
 
 import time
+import warnings
 
 import numba
 import numpy as np
 
-from fcc_pin.config import InitialConfig, RunConfig
+from fcc_pin.config import InitialConfig, RunConfig, replace
 from fcc_pin.controllers import OBS_ROWS, Controller, make_controller
 from fcc_pin.controllers.base import U
 from fcc_pin.disturbance import disturbance_table, payload_change
@@ -22,13 +23,53 @@ from fcc_pin.errors import ConfigError, SimulationDivergedError
 from fcc_pin.friction import JointFriction
 from fcc_pin.plant import Plant
 from fcc_pin.result import Result
-from fcc_pin.robot import Robot, load_robot_from_config
+from fcc_pin.robot import PAPER_ARM, Robot, load_robot_from_config
 from fcc_pin.sensing import Sensor
-from fcc_pin.trajectory import make_trajectory
+from fcc_pin.stability import check_mbar, default_mbar
+from fcc_pin.trajectory import make_checked_trajectory
 from fcc_pin.vectors import per_joint
 
 CHECK_EVERY = 64
 """Samples between two divergence checks."""
+
+PAPER_MBAR = 0.15
+"""The paper's M̄ (kg·m²), what ``controller.mbar = "auto"`` means on its arm."""
+
+
+class FccPinWarning(UserWarning):
+    """A run was adjusted or may misbehave (reference scaled, M̄ outside eq. 12)."""
+
+
+def resolve(config: RunConfig, robot: Robot) -> tuple[RunConfig, object]:
+    """Fix everything that depends on the robot, so the result's config is explicit.
+
+    Builds the reference and checks it against the robot's limits (scaling it under
+    ``trajectory.limit_policy = "scale"``), writes the resolved reference back, resolves
+    ``controller.mbar = "auto"`` and warns when a given M̄ violates eq. 12.
+
+    Returns:
+        The resolved config and the trajectory.
+
+    Raises:
+        ConfigError: When the reference leaves the limits under ``"refuse"``.
+    """
+    trajectory, messages = make_checked_trajectory(config.trajectory, robot, config.sim.duration)
+    for message in messages:
+        warnings.warn(f"reference adjusted to the robot's limits: {message}", FccPinWarning,
+                      stacklevel=3)  # fmt: skip
+    changes = {f"trajectory.{k}": v for k, v in trajectory.to_config().items()}
+    mbar = getattr(config.controller, "mbar", None)
+    if mbar == "auto":
+        if robot.name == PAPER_ARM and config.robot.urdf is None:
+            changes["controller.mbar"] = PAPER_MBAR
+        else:
+            auto = default_mbar(robot, trajectory, config.sim.duration)
+            changes["controller.mbar"] = auto.tolist()
+    elif mbar is not None:
+        warning = check_mbar(robot, trajectory, mbar, config.sim.duration)
+        if warning:
+            warnings.warn(warning, FccPinWarning, stacklevel=3)
+    return replace(config, **changes), trajectory
 
 
 @numba.njit(cache=True)
@@ -110,13 +151,13 @@ def simulate(
         SimulationDivergedError: When the state becomes non-finite or runs away.
     """
     robot = robot if robot is not None else load_robot_from_config(config.robot)
+    config, trajectory = resolve(config, robot)
     n, period, n_steps = robot.n_joints, config.sim.period, config.n_steps
     if n_steps < 3:
         raise ConfigError(
             f"sim.duration = {config.sim.duration:g} s: expected at least 3 periods of "
             f"sim.period = {period:g} s"
         )
-    trajectory = make_trajectory(config.trajectory, n)
     t = np.arange(n_steps) * period
     q_des, dq_des, ddq_des = trajectory.evaluate(t)
     reference = np.ascontiguousarray(np.stack([q_des, dq_des, ddq_des], axis=1))
@@ -134,8 +175,8 @@ def simulate(
     )
     q0, dq0 = initial_state(config.initial, q_des[0], dq_des[0])
     plant.reset(q0, dq0)
-    if controller is None:
-        controller = make_controller(config.controller, n, period)
+    if controller is None:  # model-based baselines get a copy; model-free ones ignore it
+        controller = make_controller(config.controller, n, period, model=robot.model.copy())
     controller.start(n_steps)
     sensor = Sensor(config.sensing, n, period, n_steps, config.sim.seed)
     sensor.start(q0, dq0)

@@ -73,12 +73,18 @@ class SineTrajectory:
     phase: np.ndarray
 
     @classmethod
-    def from_config(cls, config: object, n_joints: int) -> SineTrajectory:
+    def from_config(
+        cls, config: object, n_joints: int, home: np.ndarray | None = None
+    ) -> SineTrajectory:
         """Build from a :class:`~fcc_pin.config.TrajectoryConfig` for ``n_joints`` joints."""
         return cls(
             amplitude=per_joint(config.amplitude, n_joints, "trajectory.amplitude"),  # type: ignore[attr-defined]
             frequency=per_joint(config.frequency, n_joints, "trajectory.frequency"),  # type: ignore[attr-defined]
-            offset=per_joint(config.offset, n_joints, "trajectory.offset"),  # type: ignore[attr-defined]
+            offset=(
+                (np.zeros(n_joints) if home is None else np.array(home, dtype=float))
+                if config.offset is None  # type: ignore[attr-defined]
+                else per_joint(config.offset, n_joints, "trajectory.offset")  # type: ignore[attr-defined]
+            ),
             phase=per_joint(config.phase, n_joints, "trajectory.phase"),  # type: ignore[attr-defined]
         )
 
@@ -94,8 +100,7 @@ class SineTrajectory:
 
     @property
     def time_scale(self) -> float:
-        """Shortest time over which the reference changes appreciably (s): the fastest
-        joint's period (used to choose a sampling density)."""
+        """The fastest joint's period (s), to choose a sampling density."""
         return float(1.0 / self.frequency.max())
 
     def evaluate(self, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -116,9 +121,7 @@ class SineTrajectory:
         ddq = -self.amplitude * w * w * sin
         return q, dq, ddq
 
-    def extremes(
-        self, duration: float | None = None
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def extremes(self, duration: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Exact min q_d, max q_d (rad) and max |q̇_d| (rad/s) per joint over [0, duration].
 
         ``duration = None`` means a run long enough to reach every peak.
@@ -194,7 +197,10 @@ class QuinticTrajectory:
             )
         object.__setattr__(self, "waypoints", w)
         object.__setattr__(self, "segment_time", T)
-        object.__setattr__(self, "_knots", np.concatenate([[0.0], np.cumsum(T)]))
+        knots = np.concatenate([[0.0], np.cumsum(T)])
+        object.__setattr__(self, "_knots", knots)
+        # Durations consistent with the knots to the last bit, so τ = 1 exactly at a knot.
+        object.__setattr__(self, "_spans", np.diff(knots))
 
     @classmethod
     def from_config(cls, config: object, n_joints: int) -> QuinticTrajectory:
@@ -258,22 +264,20 @@ class QuinticTrajectory:
         t = np.asarray(t, dtype=float)
         knots = self.knots
         j = np.clip(np.searchsorted(knots, t, side="right") - 1, 0, knots.shape[0] - 2)
-        T = self.segment_time[j]
+        T = self._spans[j]  # type: ignore[attr-defined]
         tau = np.clip((t - knots[j]) / T, 0.0, 1.0)
         tau2 = tau * tau
         s = tau2 * tau * (10.0 + tau * (-15.0 + 6.0 * tau))
         ds = 30.0 * tau2 * (1.0 + tau * (-2.0 + tau))  # 30τ²(1 − τ)²
         dds = 60.0 * tau * (1.0 + tau * (-3.0 + 2.0 * tau))  # 60τ(1 − τ)(1 − 2τ)
-        start = self.waypoints[j]
-        delta = self.waypoints[j + 1] - start
-        q = start + delta * s[..., None]
+        start, end = self.waypoints[j], self.waypoints[j + 1]
+        delta = end - start
+        q = start * (1.0 - s)[..., None] + end * s[..., None]  # exact at both waypoints
         dq = delta * (ds / T)[..., None]
         ddq = delta * (dds / (T * T))[..., None]
         return q, dq, ddq
 
-    def extremes(
-        self, duration: float | None = None
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def extremes(self, duration: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Exact min q_d, max q_d (rad) and max |q̇_d| (rad/s) per joint over [0, duration]."""
         lo, hi, speed = self.segment_extremes(duration)
         return lo.min(axis=0), hi.max(axis=0), speed.max(axis=0)
@@ -288,14 +292,14 @@ class QuinticTrajectory:
             ``duration`` report their start position and zero speed.
         """
         horizon = np.inf if duration is None else max(float(duration), 0.0)
-        knots, T = self.knots[:-1], self.segment_time
+        knots, T = self.knots[:-1], self._spans  # type: ignore[attr-defined]
         tau_end = np.clip((horizon - knots) / T, 0.0, 1.0)  # reached part of each segment
         tau_peak = np.minimum(0.5, tau_end)  # speed rises until τ = 1/2
         s_end = tau_end**3 * (10.0 + tau_end * (-15.0 + 6.0 * tau_end))
         ds_peak = 30.0 * tau_peak**2 * (1.0 - tau_peak) ** 2
         start = self.waypoints[:-1]
         delta = self.waypoints[1:] - start
-        end = start + delta * s_end[:, None]
+        end = start * (1.0 - s_end)[:, None] + self.waypoints[1:] * s_end[:, None]
         speed = np.abs(delta) * (ds_peak / T)[:, None]
         return np.minimum(start, end), np.maximum(start, end), speed
 
@@ -312,8 +316,14 @@ Trajectory = SineTrajectory | QuinticTrajectory
 """Any reference of this module."""
 
 
-def make_trajectory(config: object, n_joints: int) -> Trajectory:
+def make_trajectory(config: object, n_joints: int, home: np.ndarray | None = None) -> Trajectory:
     """Build the trajectory a :class:`~fcc_pin.config.TrajectoryConfig` describes.
+
+    Args:
+        config: The trajectory config.
+        n_joints: Number of joints.
+        home: The robot's home posture, the sine's offset when ``config.offset`` is unset
+            (zero when not given).
 
     Raises:
         ConfigError: For vectors of the wrong length, fewer than two quintic waypoints,
@@ -328,7 +338,7 @@ def make_trajectory(config: object, n_joints: int) -> Trajectory:
                 'trajectory.waypoints is set but trajectory.kind = "sine": set '
                 'trajectory.kind = "quintic" to move through the waypoints'
             )
-        return SineTrajectory.from_config(config, n_joints)
+        return SineTrajectory.from_config(config, n_joints, home)
     raise ConfigError(f'trajectory.kind = {kind!r}: expected "sine" or "quintic"')
 
 
@@ -494,7 +504,8 @@ def _check_quintic(
         )
     if problems:
         raise ConfigError(
-            "the quintic reference leaves the joint limits: " + "; ".join(problems)
+            "the quintic reference leaves the joint limits: "
+            + "; ".join(problems)
             + ". Change trajectory.waypoints (timing cannot fix a position)"
         )
     too_fast = _above(speed, vmax[None, :])
@@ -504,8 +515,9 @@ def _check_quintic(
     with np.errstate(divide="ignore", invalid="ignore"):
         delta = np.abs(np.diff(w, axis=0))
         needed = np.where(np.isfinite(vmax), _PEAK_SPEED * delta / (keep * vmax), 0.0)
-    stretched = np.where(too_fast.any(axis=1), np.maximum(traj.segment_time, needed.max(1)),
-                         traj.segment_time)
+    stretched = np.where(
+        too_fast.any(axis=1), np.maximum(traj.segment_time, needed.max(1)), traj.segment_time
+    )
     if policy == "refuse":
         problems = []
         for j, i in zip(*np.nonzero(too_fast), strict=True):
@@ -515,7 +527,8 @@ def _check_quintic(
                 f"{stretched[j]:.4g} s fits)"
             )
         raise ConfigError(
-            "the quintic reference is too fast for the joint limits: " + "; ".join(problems)
+            "the quintic reference is too fast for the joint limits: "
+            + "; ".join(problems)
             + ". Increase trajectory.segment_time (per segment: a list), or set "
             'trajectory.limit_policy = "scale"'
         )
@@ -547,7 +560,7 @@ def make_checked_trajectory(
         ConfigError: When the reference leaves the limits under ``"refuse"`` (or cannot
             be fixed by scaling).
     """
-    trajectory = make_trajectory(config, robot.n_joints)  # type: ignore[attr-defined]
+    trajectory = make_trajectory(config, robot.n_joints, getattr(robot, "home", None))  # type: ignore[attr-defined]
     return check_limits(
         trajectory,
         robot.lower,  # type: ignore[attr-defined]

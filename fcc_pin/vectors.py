@@ -41,6 +41,11 @@ def per_joint(value: Vector | None, n: int, key: str, what: str = "joint") -> np
         raise ConfigError(f"{key} is not set: expected a number or {n} numbers")
     if isinstance(value, (int, float, np.integer, np.floating)):
         return np.full(n, float(value))
+    if isinstance(value, str):
+        raise ConfigError(
+            f"{key} = {value!r}: expected a number or {n} numbers here "
+            '("auto" values are resolved by fcc_pin.simulate for a given robot)'
+        )
     array = np.asarray(value, dtype=float)
     if array.shape != (n,):
         raise ConfigError(

@@ -94,9 +94,10 @@ def _run(args, capsys):
 def _assert_one_line(code, err, message):
     assert code == 2, err
     assert "Traceback" not in err
-    assert err.count("\n") == 1, err
-    assert err.startswith("fcc-pin: error: ")
-    assert message in err, err
+    errors = [line for line in err.splitlines() if not line.startswith("fcc-pin: warning: ")]
+    assert len(errors) == 1, err  # warnings (e.g. M̄ outside eq. 12) may come first
+    assert errors[0].startswith("fcc-pin: error: ")
+    assert message in errors[0], err
 
 
 @pytest.mark.parametrize("case", sorted(URDF_CASES))

@@ -15,7 +15,7 @@ def test_defaults_are_the_papers_setup():
     assert (c.sim.period, c.sim.substeps, c.sim.duration, c.n_steps) == (1e-3, 10, 20.0, 20000)
     assert (c.trajectory.amplitude, c.trajectory.frequency) == (2.0, 0.25)
     assert c.controller.name == "fcc"
-    assert (c.controller.mbar, c.controller.k1, c.controller.k2) == (0.15, 10.0, 70.0)
+    assert (c.controller.mbar, c.controller.k1, c.controller.k2) == ("auto", 10.0, 70.0)
     assert c.robot.name == "paper-2dof" and c.initial.mode == "reference"
 
 
@@ -30,6 +30,12 @@ def test_toml_file_and_overrides_compose(tmp_path):
     assert c.plant.integrator == "rk4" and c.plant.friction.fv == 50.0
     assert c.plant.friction.fc == (10.0, 20.0)
     assert c.sensing.acceleration == "finite-difference"
+
+
+def test_auto_mbar_is_the_papers_value_on_its_arm_and_resolved_in_the_result(paper_robot):
+    result = simulate(load_config(None, ["sim.duration=0.01"]), robot=paper_robot)
+    assert result.config.controller.mbar == 0.15
+    assert result.config.trajectory.offset == (0.0, 0.0)  # the home posture, made explicit
 
 
 def test_saved_config_reloads_identically(tmp_path):

@@ -131,8 +131,9 @@ def test_disturbance_profiles():
     t = np.array([0.99, 1.0, 1.05, 1.1, 2.0])
     np.testing.assert_array_equal(disturbance_profile(cfg.plant.disturbance, t, 2)[:, 0],
                                   [0, 5, 5, 0, 0])  # fmt: skip
-    sine = config_from_dict({"plant": {"disturbance": {"kind": "sine", "amplitude": 3,
-                                                       "frequency": 2.0, "start": 0.5}}})  # fmt: skip
+    sine = config_from_dict(
+        {"plant": {"disturbance": {"kind": "sine", "amplitude": 3, "frequency": 2.0, "start": 0.5}}}
+    )
     np.testing.assert_allclose(disturbance_profile(sine.plant.disturbance, np.array([0.625]), 1),
                                [[3.0]])  # fmt: skip
 

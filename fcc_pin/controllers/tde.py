@@ -9,11 +9,13 @@ so every TDE controller has the form u_k = Ĥ_k + M̄·(q̈_d + K_D·ė + K_P·e
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Literal
 
 import numba
 import numpy as np
 
 from fcc_pin.controllers.base import DDQ, DDQ_D, DQ, DQ_D, Q_D, ControllerConfig, Q, U
+from fcc_pin.errors import ConfigError
 from fcc_pin.vectors import Vector, gt0, per_joint
 
 
@@ -25,12 +27,16 @@ class TdeConfig(ControllerConfig):
     makes TDC and FCC directly comparable.
 
     Attributes:
-        mbar: Diagonal of the constant inertia estimate M̄ (kg·m²), per joint.
+        mbar: Diagonal of the constant inertia estimate M̄ (kg·m²), per joint, or
+            ``"auto"``: the paper's 0.15 on the paper's arm, otherwise half the bound
+            of eq. 12 computed from Pinocchio's M(θ) along the reference
+            (:func:`fcc_pin.stability.default_mbar`). Resolved before the run starts;
+            the result's config holds the numbers.
         k1: Sliding-surface gain k1 (1/s), per joint.
         k2: Second error-dynamics gain k2 (1/s), per joint.
     """
 
-    mbar: Vector = field(default=0.15, metadata=gt0("kg·m²"))
+    mbar: Vector | Literal["auto"] = field(default="auto", metadata=gt0("kg·m²"))
     k1: Vector = field(default=10.0, metadata=gt0("1/s"))
     k2: Vector = field(default=70.0, metadata=gt0("1/s"))
 
@@ -47,6 +53,11 @@ class TdeGains:
     @classmethod
     def from_config(cls, config: TdeConfig, n_joints: int) -> TdeGains:
         """Expand scalar-or-vector gains of ``config`` to arrays of ``n_joints``."""
+        if config.mbar == "auto":
+            raise ConfigError(
+                'controller.mbar = "auto" must be resolved for a robot first: '
+                "fcc_pin.simulate does it, or use fcc_pin.stability.default_mbar"
+            )
         mbar = per_joint(config.mbar, n_joints, "controller.mbar")
         k1 = per_joint(config.k1, n_joints, "controller.k1")
         k2 = per_joint(config.k2, n_joints, "controller.k2")

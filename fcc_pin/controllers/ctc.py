@@ -1,0 +1,133 @@
+"""Computed-torque control (CTC) on an explicit rigid-body model copy: the model-based reference.
+
+    u = RNEA_model(q, q̇, q̈_d + K_D·ė + K_P·e),      K_D = k1 + k2, K_P = k1·k2
+
+The controller owns its own :class:`pinocchio.Model` copy and ``Data``; the model
+knows no friction and no external torque. With an exact model and continuous-time
+control the loop would be exactly ë + K_D·ė + K_P·e = 0; friction F(q̇) enters
+uncompensated as ë + K_D·ė + K_P·e = M⁻¹F, which is what a perfect rigid-body model
+cannot buy.
+
+Sampled-data error with an exact frictionless model: u_k is held over [t_k, t_k + L),
+while exact tracking would need u(t) = M(q)q̈_d(t) + h(q, q̇) to keep moving, so the
+plant's acceleration drifts from the commanded one by ≈ M⁻¹·u̇·(t − t_k) within each
+period. Averaged over a period this is a forcing d ≈ (L/2)·M⁻¹u̇ of the error
+dynamics, so |e| ≈ (L/2)·|M⁻¹u̇| / |K_P − ω² + jωK_D| = O(L), the ZOH's half-period
+delay — the honest floor (tests check the bound and its first-order scaling in L).
+
+Model error: ``model_error`` = ε scales every body's mass and rotational inertia by
+(1 + ε) (same centre of mass), which scales M, C and G together, so
+RNEA_model = (1 + ε)·RNEA_true and the loop becomes q̈ = (1 + ε)·v + ε·M⁻¹h: ε ≠ 0
+leaves gravity and Coriolis terms ε-uncompensated.
+
+Constructed through :func:`fcc_pin.controllers.make_controller` with ``model=`` (the
+registry marks it ``model_based``); :meth:`CTC.compute` calls ``pin.rnea``, which
+returns a new vector each sample (the only allocation on the hot path).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numba
+import numpy as np
+import pinocchio as pin
+
+from fcc_pin.controllers.base import DQ, Controller, ControllerConfig, Q
+from fcc_pin.controllers.tde import desired_error_dynamics
+from fcc_pin.errors import ConfigError
+from fcc_pin.vectors import Vector, gt0, per_joint
+
+
+@dataclass
+class CTCConfig(ControllerConfig):
+    """Computed-torque parameters.
+
+    Not a :class:`~fcc_pin.controllers.tde.TdeConfig` (there is no M̄); ``k1``/``k2``
+    have the same meaning and the paper's values, so CTC, TDC and FCC share the error
+    dynamics (s + k1)(s + k2) and differ only in how they cancel the dynamics.
+    They are deliberately not tuned (see ``benchmarks/tune_baselines.py``).
+
+    Attributes:
+        k1: First error-dynamics gain (1/s), per joint.
+        k2: Second error-dynamics gain (1/s), per joint.
+        model_error: Relative perturbation ε of the model copy's masses and inertias
+            (0 is the exact rigid-body model; > −1).
+    """
+
+    name: Literal["ctc"] = "ctc"
+    k1: Vector = field(default=10.0, metadata=gt0("1/s"))
+    k2: Vector = field(default=70.0, metadata=gt0("1/s"))
+    model_error: float = field(default=0.0, metadata={"gt": -1.0, "doc": "(relative)"})
+
+
+def perturbed_model(model: pin.Model, model_error: float) -> pin.Model:
+    """Return a copy of ``model`` with every body's mass and rotational inertia × (1 + ε).
+
+    Args:
+        model: The rigid-body model (left untouched).
+        model_error: ε (relative, > −1).
+
+    Returns:
+        The perturbed copy (an exact copy for ε = 0).
+    """
+    if not model_error > -1.0:
+        raise ConfigError(f"controller.model_error = {model_error!r}: expected a value > -1")
+    copy = model.copy()
+    if model_error != 0.0:
+        scale = 1.0 + model_error
+        for j in range(1, copy.njoints):
+            inertia = copy.inertias[j]
+            copy.inertias[j] = pin.Inertia(
+                inertia.mass * scale, inertia.lever.copy(), inertia.inertia * scale
+            )
+    return copy
+
+
+@numba.njit(cache=True)
+def _ctc_acceleration(obs, kd, kp, acc):  # noqa: ANN001, ANN202
+    for i in range(acc.shape[0]):
+        acc[i] = desired_error_dynamics(obs, kd, kp, i)
+
+
+class CTC(Controller):
+    """Computed torque on its own rigid-body model copy (no friction knowledge).
+
+    Args:
+        config: The CTC parameters.
+        n_joints: Number of controlled joints (must equal ``model.nv``).
+        period: Control period L (s).
+        model: The rigid-body model to copy (e.g. ``robot.model``); required.
+
+    Raises:
+        ConfigError: When ``model`` is missing or does not match ``n_joints``.
+    """
+
+    name = "ctc"
+
+    def __init__(
+        self, config: CTCConfig, n_joints: int, period: float, *, model: pin.Model | None = None
+    ) -> None:
+        super().__init__(config, n_joints, period)
+        if model is None:
+            raise ConfigError(
+                'controller.name = "ctc" is model-based: it needs the robot\'s '
+                "pinocchio model (make_controller(..., model=robot.model.copy()))"
+            )
+        if model.nv != n_joints or model.nq != n_joints:
+            raise ConfigError(
+                f'controller.name = "ctc": model has nq = {model.nq}, nv = {model.nv}, '
+                f"expected {n_joints} joints with one coordinate each"
+            )
+        k1 = per_joint(config.k1, n_joints, "controller.k1")
+        k2 = per_joint(config.k2, n_joints, "controller.k2")
+        self.kd, self.kp = k1 + k2, k1 * k2
+        self.model = perturbed_model(model, config.model_error)
+        self.data = self.model.createData()
+        self._acc = np.zeros(n_joints)
+
+    def compute(self, k: int, obs: np.ndarray, out: np.ndarray) -> None:
+        """Write u_k = RNEA(q, q̇, q̈_d + K_D ė + K_P e) (N·m) into ``out``."""
+        _ctc_acceleration(obs, self.kd, self.kp, self._acc)
+        out[:] = pin.rnea(self.model, self.data, obs[Q], obs[DQ], self._acc)

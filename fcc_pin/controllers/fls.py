@@ -1,0 +1,93 @@
+"""TDE with a fixed fuzzy logic system (TDE-FLS, after Bae et al.).
+
+Exactly the FCC of :mod:`fcc_pin.controllers.fcc` with the adaptation switched off
+(η = 0) and the rule outputs θ fixed:
+
+    s = ė + k1·e,   u = Ĥ + M̄·(q̈_d + (k1 + k2)·ė + k1·k2·e + f(s)),   f_i = θ_iᵀψ(s_i)
+
+It reuses FCC's kernel and fuzzy partition (same sets NB…PB, centres
+s_max·{−1, −½, 0, ½, 1}, widths ``width`` × spacing), so the only difference from FCC
+is θ. Rule outputs (our choice; Bae et al.'s table is not reproduced here): the
+consequent of "IF s is A_m THEN f is B_m" is proportional to the antecedent's centre,
+
+    θ_m = κ·c_m                                                (rad/s²)
+
+which with centre-average defuzzification gives a smooth *saturating gain*:
+f(s) = κ·Σ c_m ψ_m(s) ≈ κ·s for |s| ≲ s_max (exactly 0 at s = 0 for symmetric sets)
+and → ±κ·s_max for |s| ≫ s_max (ψ concentrates on NB/PB). It follows the paper's
+rule base (|f| grows with |s|, f = 0 at s = 0). Since (k1+k2)ė + k1k2·e =
+k2·s + k1·ė, for small s the FLS raises k2 to k2 + κ, and for large s it adds a
+bounded push κ·s_max — a boundary-layer sliding term. Sign: with the TDE closed loop
+ṡ = δ − k2·s − f(s) (eq. 29), f must have the sign of s, i.e. κ > 0.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from fcc_pin.controllers.fcc import FCC, FCCConfig
+from fcc_pin.controllers.tde import TdeConfig
+from fcc_pin.fuzzy import uniform_partition
+from fcc_pin.vectors import Vector, ge0, gt0, per_joint
+
+
+@dataclass
+class FLSConfig(TdeConfig):
+    """TDE-FLS parameters: shared TDE gains, FCC's fuzzy sets and the rule-output slope.
+
+    ``kappa``/``s_max`` defaults from ``benchmarks/tune_baselines.py`` (paper-2dof,
+    20 s, fv = fc ∈ {0, 50, 100}, semi-implicit Euler, 10 sub-steps, L = 1 ms, paper's
+    M̄ = 0.15, k1 = 10, k2 = 70): lowest mean RMS error over joints and scenarios
+    subject to mean|Δu| ≤ 2× TDC's in every scenario and joint: κ = 1500,
+    s_max = 1 rad/s give mean RMS 1.43e-4 rad vs TDC's 3.25e-3 (×0.044), mean|Δu|
+    ≤ 1.86× TDC's (s_max = 0.3 ties to 3 digits). |s| stays well inside s_max, so
+    the winner works in the map's linear range: it is TDC with k2 → k2 + κ (TDC with
+    k2 = 1570 scores 1.42e-4, the same); the saturation only matters for s_max ≲ 0.03.
+
+    Attributes:
+        kappa: Rule-output slope κ (1/s): θ_m = κ·c_m, per joint.
+        s_max: Outermost fuzzy-set centre per joint (rad/s); |f| saturates at κ·s_max.
+        n_sets: Number of fuzzy sets per joint.
+        width: Set width as a fraction of the centre spacing.
+    """
+
+    name: Literal["fls"] = "fls"
+    # Tuned defaults: benchmarks/tune_baselines.py (see above).
+    kappa: Vector = field(default=1500.0, metadata=ge0("1/s"))
+    s_max: Vector = field(default=1.0, metadata=gt0("rad/s"))
+    n_sets: int = field(default=5, metadata={"ge": 1, "doc": "sets"})
+    width: float = field(default=1.0, metadata=gt0("× spacing"))
+
+    def fcc_config(self) -> FCCConfig:
+        """Return the equivalent FCC parameters with η = 0 (θ(0) is set by :class:`FLS`)."""
+        return FCCConfig(
+            mbar=self.mbar, k1=self.k1, k2=self.k2, eta=0.0, s_max=self.s_max,
+            n_sets=self.n_sets, width=self.width, theta0=0.0,
+        )  # fmt: skip
+
+
+def rule_outputs(config: FLSConfig, n_joints: int) -> np.ndarray:
+    """Return the fixed rule outputs θ = κ·c (rad/s²), shape ``(n_joints, n_sets)``."""
+    kappa = per_joint(config.kappa, n_joints, "controller.kappa")
+    s_max = per_joint(config.s_max, n_joints, "controller.s_max")
+    centres = uniform_partition(n_joints, config.n_sets, s_max, config.width).centres
+    return kappa[:, None] * centres
+
+
+class FLS(FCC):
+    """TDE + fixed fuzzy logic system: FCC with η = 0 and θ = κ·c."""
+
+    name = "fls"
+
+    def __init__(self, config: FLSConfig, n_joints: int, period: float) -> None:
+        self.rules = rule_outputs(config, n_joints)
+        super().__init__(config.fcc_config(), n_joints, period)
+        self.config = config
+
+    def start(self, n_steps: int) -> None:
+        """Set θ to the fixed rule outputs and allocate the logs of f and s."""
+        super().start(n_steps)
+        self.theta[:] = self.rules

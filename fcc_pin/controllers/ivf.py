@@ -1,0 +1,102 @@
+"""TDE with ideal velocity feedback (TDE-IVF, after Jin et al., IEEE TIE 2008).
+
+    σ = ė + K_D·e + K_P·∫e dt
+    u = Ĥ + M̄·(q̈_d + K_D·ė + K_P·e + Γ·σ),      K_D = k1 + k2, K_P = k1·k2
+
+Why "+Γ·σ" for e = q_d − q: with u = Ĥ + M̄·w the TDE closed loop is q̈ = w − δ
+(δ = M̄⁻¹(H̄ − Ĥ), eq. 14), so ë = q̈_d − w + δ and
+
+    σ̇ = ë + K_D·ė + K_P·e = δ − Γ·σ.
+
+σ is the TDE error seen through the ideal error dynamics (σ ≡ 0 when eq. 6 holds),
+and the feedback Γ > 0 makes it a first-order low-pass of δ. In Laplace terms
+(zero initial conditions) e = s·δ / ((s + Γ)(s² + K_D s + K_P)): compared with TDC
+(e = δ/(s² + K_D s + K_P), eq. 15) errors at frequencies ω ≪ Γ shrink by ≈ ω/Γ and a
+constant δ leaves no steady error. Γ = 0 is TDC exactly (and bit for bit here).
+
+Discretisation: the integral is a backward rectangle at the control period,
+I_k = I_{k−1} + L·e_k with I_{−1} = 0, so σ_k = ė_k + K_D·e_k + K_P·I_k uses the
+current sample. Expanded, the law is a PID on e with gains K_P + Γ·K_D, K_D + Γ and
+Γ·K_P, so the sampled-data stability limit bounds Γ (roughly (K_D + Γ)·L ≲ 1–2).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numba
+import numpy as np
+
+from fcc_pin.controllers.base import DQ, DQ_D, Q_D, Controller, Q
+from fcc_pin.controllers.tde import TdeConfig, TdeGains, desired_error_dynamics, tde_estimate
+from fcc_pin.vectors import Vector, ge0, per_joint
+
+
+@dataclass
+class IVFConfig(TdeConfig):
+    """TDE-IVF parameters: the shared TDE gains plus the IVF gain Γ.
+
+    ``Gamma`` default from ``benchmarks/tune_baselines.py`` (paper-2dof, 20 s,
+    fv = fc ∈ {0, 50, 100}, semi-implicit Euler, 10 sub-steps, L = 1 ms, paper's
+    M̄ = 0.15, k1 = 10, k2 = 70): lowest mean RMS error over joints and scenarios
+    subject to mean|Δu| ≤ 2× TDC's in every scenario and joint: Γ = 7 gives mean RMS
+    1.67e-3 rad vs TDC's 3.25e-3 (×0.51), mean|Δu| ≤ 1.18× TDC's. Γ = 8 already
+    oscillates without friction (mean|Δu| 2.2× TDC's) and Γ ≥ 9 limit-cycles or
+    diverges: with M̄ = 0.15 ≪ M₁₁ (≈ 7–13 kg·m²) the TDE loop u_k = (1 − M̄/m)u_{k−1} + …
+    is a first-order lag of ≈ L·m/M̄ (tens of ms) in the heavy direction, and Γ adds
+    mostly stiffness (Γ·K_D) and integral action, little damping.
+
+    Attributes:
+        Gamma: IVF gain Γ (1/s), per joint; 0 gives TDC.
+    """
+
+    name: Literal["ivf"] = "ivf"
+    # Tuned default: benchmarks/tune_baselines.py (see above).
+    Gamma: Vector = field(default=7.0, metadata=ge0("1/s"))
+
+
+@numba.njit(cache=True)
+def _ivf_law(obs, mbar, kd, kp, gain, period, integral, k, sigma_log, out):  # noqa: ANN001, ANN202
+    for i in range(out.shape[0]):
+        e = obs[Q_D, i] - obs[Q, i]
+        de = obs[DQ_D, i] - obs[DQ, i]
+        integral[i] += period * e
+        sigma = de + kd[i] * e + kp[i] * integral[i]
+        out[i] = tde_estimate(obs, mbar, i) + mbar[i] * (
+            desired_error_dynamics(obs, kd, kp, i) + gain[i] * sigma
+        )
+        sigma_log[k, i] = sigma
+
+
+class IVF(Controller):
+    """TDE with ideal velocity feedback of σ = ė + K_D e + K_P ∫e."""
+
+    name = "ivf"
+
+    def __init__(self, config: IVFConfig, n_joints: int, period: float) -> None:
+        super().__init__(config, n_joints, period)
+        self.gains = TdeGains.from_config(config, n_joints)
+        self.gain = per_joint(config.Gamma, n_joints, "controller.Gamma")
+        self.integral = np.zeros(n_joints)
+        self.start(1)
+
+    def start(self, n_steps: int) -> None:
+        """Reset ∫e to zero and allocate the log of σ."""
+        self.integral[:] = 0.0
+        self._sigma = np.zeros((n_steps, self.n_joints))
+
+    def compute(self, k: int, obs: np.ndarray, out: np.ndarray) -> None:
+        """Write u_k (N·m) into ``out`` and advance ∫e by L·e_k."""
+        g = self.gains
+        _ivf_law(
+            obs, g.mbar, g.kd, g.kp, self.gain, self.period, self.integral, k, self._sigma, out
+        )
+
+    def traces(self) -> dict[str, np.ndarray]:
+        """Return the logged ideal-velocity error σ (rad/s) per sample."""
+        return {"sigma": self._sigma}
+
+    def state(self) -> dict[str, Any]:
+        """Return the final error integral ∫e (rad·s), one entry per joint."""
+        return {"integral": self.integral.tolist()}
