@@ -26,7 +26,7 @@ from fcc_pin.errors import (
 )
 from fcc_pin.metrics import Metrics, compute_metrics, improvement
 from fcc_pin.result import Result
-from fcc_pin.robot import Robot, load_robot
+from fcc_pin.robot import Robot, load_robot, load_robot_from_config
 from fcc_pin.simulation import simulate
 
 __all__ = [
@@ -48,6 +48,7 @@ __all__ = [
     "improvement",
     "load_config",
     "load_robot",
+    "load_robot_from_config",
     "make_controller",
     "replace",
     "simulate",

@@ -28,8 +28,20 @@ from fcc_pin.simulation import simulate
 SCENARIOS: dict[str, float] = {"none": 0.0, "normal": 50.0, "significant": 100.0}
 """Scenario name → Fv = Fc on both joints (N·m·s/rad and N·m), Sections 4.1–4.3."""
 
-CONTROLLER_ORDER: tuple[str, ...] = ("tdc", "fcc")
-"""Controllers run by default; TDC first (it is the baseline of every improvement)."""
+CONTROLLER_ORDER: tuple[str, ...] = ("tdc", "ntsm", "fcc", "ivf", "fls", "ctc", "fcc-tuned")
+"""Runs of ``reproduce``: the paper's three (TDC first: every improvement is over it),
+our other baselines, and FCC tuned with the baselines' protocol."""
+
+VARIANTS: dict[str, tuple[str, tuple[str, ...]]] = {
+    "fcc-tuned": ("fcc", ("controller.eta=5000", "controller.s_max=0.1")),
+}
+"""Label → (controller, overrides) for runs that are not a controller's defaults.
+
+``fcc-tuned`` is FCC tuned exactly like the baselines in
+``benchmarks/tune_baselines.py`` (lowest mean RMS over joints and scenarios with
+mean|Δu| ≤ 2× TDC's and no divergence; grid in ``benchmarks/sweep_fcc.py --fine``).
+FCC's defaults (η = 2000, s_max = 0.2) keep a 5× margin in η to instability instead.
+"""
 
 PAPER: dict[str, Any] = {
     "improvement_var_pct": {
@@ -94,9 +106,15 @@ def default_base_config() -> RunConfig:
 def scenario_config(base: RunConfig, scenario: str, controller: str) -> RunConfig:
     """``base`` with the scenario's friction and the named controller (its defaults).
 
+    Args:
+        base: The shared configuration.
+        scenario: ``none``, ``normal`` or ``significant``.
+        controller: A controller name or a label of :data:`VARIANTS`.
+
     Raises:
         ConfigError: For an unknown scenario.
     """
+    controller, extra = VARIANTS.get(controller, (controller, ()))
     if scenario not in SCENARIOS:
         raise ConfigError(
             f"scenario {scenario!r}: expected one of {', '.join(map(repr, SCENARIOS))}"
@@ -105,7 +123,9 @@ def scenario_config(base: RunConfig, scenario: str, controller: str) -> RunConfi
     data = config_to_dict(base)
     if data["controller"]["name"] != controller:
         data = apply_overrides(data, [f"controller.name={controller}"])
-    data = apply_overrides(data, [f"plant.friction.fv={level}", f"plant.friction.fc={level}"])
+    data = apply_overrides(
+        data, [f"plant.friction.fv={level}", f"plant.friction.fc={level}", *extra]
+    )
     return config_from_dict(data)
 
 
@@ -190,7 +210,7 @@ def run_reproduction(
         if progress is not None:
             rms = compute_metrics(result).RMS
             progress(
-                f"[{done}/{len(configs)}] {key[0]:<11} {key[1]:<5} "
+                f"[{done}/{len(configs)}] {key[0]:<11} {key[1]:<9} "
                 f"RMS = {', '.join(f'{x:.3e}' for x in rms)} rad  ({result.wall_time:.2f} s)"
             )
 
@@ -205,7 +225,7 @@ def format_table(reproduction: Reproduction) -> str:
     """Plain-text table of MAV/RMS/Var per joint and the Var improvement vs the paper's."""
     gains = reproduction.improvements()
     head = (
-        f"{'scenario':<12}{'ctrl':<6}{'MAV j1':>11}{'MAV j2':>11}{'RMS j1':>11}{'RMS j2':>11}"
+        f"{'scenario':<12}{'ctrl':<10}{'MAV j1':>11}{'MAV j2':>11}{'RMS j1':>11}{'RMS j2':>11}"
         f"{'Var j1':>11}{'Var j2':>11}   {'ΔVar% j1 (paper)':>18} {'ΔVar% j2 (paper)':>18}"
     )
     lines = [
@@ -217,7 +237,7 @@ def format_table(reproduction: Reproduction) -> str:
         paper = PAPER["improvement_var_pct"].get(scenario)
         for name, m in by_ctrl.items():
             cells = [f"{x:11.3e}" for x in (*m.MAV[:2], *m.RMS[:2], *m.Var[:2])]
-            row = f"{scenario:<12}{name:<6}{''.join(cells)}"
+            row = f"{scenario:<12}{name:<10}{''.join(cells)}"
             if name in gains.get(scenario, {}):
                 ours = gains[scenario][name]
                 ref = paper if (name == "fcc" and paper) else [None, None]
