@@ -30,22 +30,45 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         write_reproduction,
     )
 
+    from fcc_pin.model_check import check_model
+    from fcc_pin.plots import write_all_figures
+    from fcc_pin.report import write_report
+    from fcc_pin.studies import run_studies
+
     base = load_config(args.config, args.set)
     target, staging = prepare_output(args.out, args.force)
     try:
         started = time.perf_counter()
+        timings: dict[str, float] = {}
         _progress(f"reproducing Sun, Liang & Wan (2023), Section 4 → {target}/")
         with process_pool(args.jobs) as pool:
             reproduction = run_reproduction(base, progress=_progress, executor=pool)
+            timings["reproduction (s)"] = time.perf_counter() - started
+            studies = None
+            if not args.no_studies:
+                _progress("measuring what the paper leaves open (η, integrator, q̈ source, start)")
+                mark = time.perf_counter()
+                studies = run_studies(base, executor=pool, progress=_progress, quick=args.quick)
+                timings["studies (s)"] = time.perf_counter() - mark
+        mark = time.perf_counter()
         write_reproduction(reproduction, staging)
+        figures = write_all_figures(reproduction, staging / "figures", studies=studies)
+        if studies is not None:
+            (staging / "studies.json").write_text(json.dumps(studies.to_json(), indent=2) + "\n")
         write_animations(reproduction, staging)
-        _progress("wrote one HTML animation per scenario")
+        timings["figures and animations (s)"] = time.perf_counter() - mark
+        timings["total (s)"] = time.perf_counter() - started
+        write_report(reproduction, studies, check_model(), staging, figures, timings=timings)
+        _progress(f"wrote {len(figures)} figures, report.md/html, one HTML animation per scenario")
         commit_output(target, staging)
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise
     print(format_table(reproduction))
-    print(f"\nwrote {target}/results.json and runs/ in {time.perf_counter() - started:.1f} s")
+    print(
+        f"\nwrote {target}/report.html, report.md, results.json, figures/, animations/ and "
+        f"runs/ in {time.perf_counter() - started:.1f} s"
+    )
     return 0
 
 
@@ -163,6 +186,8 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", default="results", metavar="DIR", help="output directory")
     rep.add_argument("--force", action="store_true", help="replace an existing --out")
     rep.add_argument("--jobs", type=int, default=None, help="worker processes (default: cores)")
+    rep.add_argument("--no-studies", action="store_true", help="skip the open-choice studies")
+    rep.add_argument("--quick", action="store_true", help="shorter open-choice studies")
     rep.set_defaults(func=_cmd_reproduce)
 
     rob = sub.add_parser("robustness", help="TDC/NTSM/FCC under sensors, friction, disturbances")

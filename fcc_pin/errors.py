@@ -32,6 +32,10 @@ class SimulationDivergedError(FccPinError, RuntimeError):
         self.time = time
         self.joint = joint
 
+    def __reduce__(self) -> tuple[type, tuple[str, float, int]]:
+        """Pickle with all three arguments (the error crosses process pools)."""
+        return (type(self), (str(self), self.time, self.joint))
+
 
 class OutputExistsError(FccPinError, FileExistsError):
     """An output directory already holds results and overwriting was not allowed."""
