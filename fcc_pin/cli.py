@@ -20,6 +20,9 @@ def _progress(message: str) -> None:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from fcc_pin.model_check import check_model
+    from fcc_pin.plots import write_all_figures
+    from fcc_pin.report import write_report
     from fcc_pin.reproduce import (
         commit_output,
         format_table,
@@ -29,10 +32,6 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         write_animations,
         write_reproduction,
     )
-
-    from fcc_pin.model_check import check_model
-    from fcc_pin.plots import write_all_figures
-    from fcc_pin.report import write_report
     from fcc_pin.studies import run_studies
 
     base = load_config(args.config, args.set)
