@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from fcc_pin import Result, SimulationDivergedError, load_config, simulate
+from fcc_pin.simulation import FccPinWarning
 
 
 def short(*overrides, duration=1.0):
@@ -38,8 +39,9 @@ def test_divergence_stops_with_the_time_and_the_joint():
     # double_pendulum has no effort limits, so an M̄ far outside eq. 12 blows up.
     config = short("robot.name=double_pendulum", "controller.name=tdc", "controller.mbar=5",
                    "trajectory.amplitude=0.5", duration=5.0)
-    with pytest.raises(SimulationDivergedError) as info:
-        simulate(config)
+    with pytest.warns(FccPinWarning, match="violates the TDE stability condition"):
+        with pytest.raises(SimulationDivergedError) as info:
+            simulate(config)
     message = str(info.value)
     assert "simulation diverged at t = " in message and "joint " in message
     assert 0.0 < info.value.time < 5.0 and info.value.joint in (0, 1)
@@ -47,8 +49,9 @@ def test_divergence_stops_with_the_time_and_the_joint():
 
 def test_torque_saturates_at_the_effort_limit_and_tde_sees_the_applied_torque(paper_robot):
     # M̄ = 5 is far outside the TDE stability bound: the command explodes into the limit.
-    r = simulate(short("controller.name=tdc", "controller.mbar=5", duration=0.5),
-                 robot=paper_robot)
+    with pytest.warns(FccPinWarning, match=r"a scalar M̄ must be < 0.2918 kg·m²"):
+        r = simulate(short("controller.name=tdc", "controller.mbar=5", duration=0.5),
+                     robot=paper_robot)  # fmt: skip
     limit = paper_robot.effort_limit
     assert np.all(np.abs(r.u) <= limit)
     assert r.saturation_count.sum() > 0
