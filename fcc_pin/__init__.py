@@ -20,6 +20,7 @@ from fcc_pin.controllers import CONTROLLERS, Controller, make_controller
 from fcc_pin.errors import (
     ConfigError,
     FccPinError,
+    FccPinWarning,
     OutputExistsError,
     RobotLoadError,
     SimulationDivergedError,
@@ -34,6 +35,7 @@ __all__ = [
     "ConfigError",
     "Controller",
     "FccPinError",
+    "FccPinWarning",
     "Metrics",
     "OutputExistsError",
     "Result",

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import shutil
 import sys
 import time
 import warnings
@@ -24,22 +23,20 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     from fcc_pin.plots import write_all_figures
     from fcc_pin.report import write_report
     from fcc_pin.reproduce import (
-        commit_output,
         format_table,
-        prepare_output,
         process_pool,
         run_reproduction,
+        staged_output,
         write_animations,
         write_reproduction,
     )
     from fcc_pin.studies import run_studies
 
     base = load_config(args.config, args.set)
-    target, staging = prepare_output(args.out, args.force)
-    try:
+    with staged_output(args.out, args.force) as staging:
         started = time.perf_counter()
         timings: dict[str, float] = {}
-        _progress(f"reproducing Sun, Liang & Wan (2023), Section 4 → {target}/")
+        _progress(f"reproducing Sun, Liang & Wan (2023), Section 4 → {args.out}/")
         with process_pool(args.jobs) as pool:
             reproduction = run_reproduction(base, progress=_progress, executor=pool)
             timings["reproduction (s)"] = time.perf_counter() - started
@@ -59,13 +56,9 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         timings["total (s)"] = time.perf_counter() - started
         write_report(reproduction, studies, check_model(), staging, figures, timings=timings)
         _progress(f"wrote {len(figures)} figures, report.md/html, one HTML animation per scenario")
-        commit_output(target, staging)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
     print(format_table(reproduction))
     print(
-        f"\nwrote {target}/report.html, report.md, results.json, figures/, animations/ and "
+        f"\nwrote {args.out}/report.html, report.md, results.json, figures/, animations/ and "
         f"runs/ in {time.perf_counter() - started:.1f} s"
     )
     return 0
@@ -129,23 +122,18 @@ def _view_live(result: object, time_scale: float) -> None:
 
 
 def _cmd_robustness(args: argparse.Namespace) -> int:
-    from fcc_pin.reproduce import commit_output, prepare_output, process_pool
+    from fcc_pin.reproduce import process_pool, staged_output
     from fcc_pin.robustness import format_table, run_robustness, write_robustness
 
     base = load_config(args.config, args.set)
-    target, staging = prepare_output(args.out, args.force)
-    try:
+    with staged_output(args.out, args.force) as staging:
         started = time.perf_counter()
-        _progress(f"robustness study (normal friction + one change per case) → {target}/")
+        _progress(f"robustness study (normal friction + one change per case) → {args.out}/")
         with process_pool(args.jobs) as pool:
             study = run_robustness(base, executor=pool, progress=_progress)
         write_robustness(study, staging)
-        commit_output(target, staging)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
     print(format_table(study))
-    print(f"\nwrote {target}/robustness.json, table.txt and figures in "
+    print(f"\nwrote {args.out}/robustness.json, table.txt and figures in "
           f"{time.perf_counter() - started:.1f} s")  # fmt: skip
     return 0
 

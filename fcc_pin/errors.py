@@ -39,3 +39,7 @@ class SimulationDivergedError(FccPinError, RuntimeError):
 
 class OutputExistsError(FccPinError, FileExistsError):
     """An output directory already holds results and overwriting was not allowed."""
+
+
+class FccPinWarning(UserWarning):
+    """A run was adjusted or may misbehave (reference scaled, M̄ outside eq. 12)."""

@@ -7,12 +7,13 @@ improvement over TDC (Remark 4), and writes everything into one output directory
 
 from __future__ import annotations
 
+import contextlib
 import json
 import multiprocessing
 import os
 import shutil
 import tempfile
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -268,6 +269,25 @@ def prepare_output(directory: str | os.PathLike[str], force: bool) -> tuple[Path
     target.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.partial-", dir=target.parent))
     return target, staging
+
+
+@contextlib.contextmanager
+def staged_output(directory: str | os.PathLike[str], force: bool) -> Iterator[Path]:
+    """Yield a staging directory that replaces ``directory`` only if the block succeeds.
+
+    On any exception (Ctrl-C included) the staging directory is removed and
+    ``directory`` is left as it was.
+
+    Raises:
+        OutputExistsError: As :func:`prepare_output`.
+    """
+    target, staging = prepare_output(directory, force)
+    try:
+        yield staging
+        commit_output(target, staging)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
 
 
 def commit_output(target: Path, staging: Path) -> None:

@@ -19,7 +19,7 @@ from fcc_pin.config import InitialConfig, RunConfig, replace
 from fcc_pin.controllers import OBS_ROWS, Controller, make_controller
 from fcc_pin.controllers.base import U
 from fcc_pin.disturbance import disturbance_table, payload_change
-from fcc_pin.errors import ConfigError, SimulationDivergedError
+from fcc_pin.errors import ConfigError, FccPinWarning, SimulationDivergedError
 from fcc_pin.friction import JointFriction
 from fcc_pin.plant import Plant
 from fcc_pin.result import Result
@@ -34,10 +34,6 @@ CHECK_EVERY = 64
 
 PAPER_MBAR = 0.15
 """The paper's M̄ (kg·m²), what ``controller.mbar = "auto"`` means on its arm."""
-
-
-class FccPinWarning(UserWarning):
-    """A run was adjusted or may misbehave (reference scaled, M̄ outside eq. 12)."""
 
 
 def resolve(config: RunConfig, robot: Robot) -> tuple[RunConfig, object]:

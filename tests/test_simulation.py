@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from fcc_pin import Result, SimulationDivergedError, load_config, simulate
-from fcc_pin.simulation import FccPinWarning
+from fcc_pin.errors import FccPinWarning
 
 
 def short(*overrides, duration=1.0):
