@@ -187,23 +187,3 @@ def sticking_step(q, v, M, b, h, u, ext, p, A, rhs, acc, L, state, level, max_it
         acc[i] = (v[i] - acc[i]) * inv_h
         q[i] += h * v[i]
     return used
-
-
-def warm_up() -> None:
-    """Compile every kernel once (numba caches the machine code on disk)."""
-    z, p = np.zeros(1), np.zeros((1, 9))
-    p[0, 3] = 1.0
-    drive_torque(z, z, z, z, p, z.copy())
-    semi_implicit_euler_step(z.copy(), z.copy(), z, 1e-3, z, z, p, z.copy())
-    lugre_drive_torque(z, z, z, z, z, p, z.copy())
-    semi_implicit_euler_lugre_step(z.copy(), z.copy(), z.copy(), z, 1e-3, z, z, p, z.copy())
-    buffers = [z.copy() for _ in range(4)]
-    rk4_first_stage(z, z, z, 0.5, *buffers, z, z, p, z.copy())
-    rk4_next_stage(z, z, z, 0.5, *buffers, z, z, p, z.copy())
-    rk4_final(z.copy(), z.copy(), z, 1e-3, z, z, z, z, z, p, z.copy())
-    eye = np.eye(1)
-    state = np.zeros(1, dtype=np.int64)
-    sticking_step(
-        z.copy(), z.copy(), eye, z, 1e-3, z, z, p, eye.copy(), z.copy(), z.copy(),
-        eye.copy(), state, z.copy(), 10,
-    )  # fmt: skip

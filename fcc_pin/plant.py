@@ -109,6 +109,9 @@ class Plant:
             self._table = np.ascontiguousarray(self._ext[None, None, :] - disturbance)
         self._p = np.ascontiguousarray(friction.params, dtype=float)
         self.payload = payload
+        self._payload_step = (  # the period at whose start the payload is attached
+            -1 if payload is None else int(np.ceil(payload.time / self.period - 1e-9))
+        )
         self._base_inertia = self.model.inertias[self.model.njoints - 1].copy()
         self.q = np.zeros(n)
         self.dq = np.zeros(n)
@@ -142,8 +145,8 @@ class Plant:
 
     def advance(self, u: np.ndarray) -> None:
         """Integrate one control period holding motor torque ``u`` (N·m)."""
-        payload = self.payload
-        if payload is not None and self.k == int(np.ceil(payload.time / self.period - 1e-9)):
+        if self.k == self._payload_step:
+            payload = self.payload
             added = pin.Inertia(payload.mass, payload.position, np.zeros((3, 3)))
             self.model.inertias[self.model.njoints - 1] = self._base_inertia + added
         self._advance(u, self._ext if self._table is None else self._table[self.k])

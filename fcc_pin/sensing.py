@@ -25,8 +25,6 @@ import numpy as np
 
 from fcc_pin.controllers.base import DDQ, DQ, Q_D, Q
 
-ACCELERATION_SOURCES = ("ideal", "finite-difference")
-
 
 @numba.njit(cache=True)
 def _sample_ideal(k, q, dq, acc, ref, obs, q_log, dq_log):  # noqa: ANN001, ANN202
