@@ -1,64 +1,100 @@
-"""Time the paper's 20-s run per integrator against the bare Pinocchio calls it needs.
+"""Time the closed loop per integrator against the bare Pinocchio calls it needs.
 
-For each integrator this runs FCC in the ``normal`` friction scenario (20 000 control
-steps, 10 sub-steps) and, in the same process, times exactly the Pinocchio dynamics
-calls such a run makes (``aba`` per sub-step and stage, plus one per period for the
-end-of-period acceleration; ``crba`` + ``nonLinearEffects`` for ``sticking``).
-Prints µs per control step and the ratio loop/bare.
-Usage: ``python benchmarks/bench_loop.py [--repeat 3]``.
+For each robot and integrator this runs FCC for a 20-s reference (20 000 control steps
+at L = 1 ms, 10 sub-steps) with Coulomb + viscous friction, and, in the same process,
+times exactly the Pinocchio dynamics calls such a run makes:
+
+- ``sticking`` (the default): ``crba`` + ``nonLinearEffects`` per sub-step;
+- ``semi-implicit-euler``: one ``aba`` per sub-step;
+- ``rk4``: four ``aba`` per sub-step.
+
+It prints µs per control step, the bare Pinocchio cost of that integrator and the loop's
+ratio to it, and the *aba floor*: one bare ``aba`` per sub-step, the cheapest forward
+dynamics any sub-stepped loop over Pinocchio can have. The paper's arm runs the paper's
+``normal`` scenario (Fv = Fc = 50); UR5 and Panda (fingers locked) get friction scaled
+to their effort limits (Fc = 2 % of the limit) and M̄ from eq. 12.
+
+Usage: ``python benchmarks/bench_loop.py [--repeat 3] [--robots paper-2dof,ur5,panda]``.
 """
 
 from __future__ import annotations
 
 import argparse
 import time
+import warnings
 
 import numpy as np
 import pinocchio as pin
 
-from fcc_pin import load_robot, simulate
-from fcc_pin.config import replace
-from fcc_pin.reproduce import default_base_config, scenario_config
+from fcc_pin import load_robot_from_config, replace, simulate
+from fcc_pin.experiments.reproduce import default_base_config, scenario_config
 
-CALLS = {  # Pinocchio calls per control step for 10 sub-steps
-    "semi-implicit-euler": {"aba": 10 + 1},
-    "rk4": {"aba": 4 * 10 + 1},
-    "sticking": {"crba": 10, "nonLinearEffects": 10},
+CALLS = {  # Pinocchio calls per sub-step
+    "sticking": {"crba": 1, "nonLinearEffects": 1},
+    "semi-implicit-euler": {"aba": 1},
+    "rk4": {"aba": 4},
 }
+ROBOT_SETTINGS = {
+    "paper-2dof": [],
+    "ur5": ["plant.friction.scale=effort", "plant.friction.fc=0.02", "plant.friction.fv=0.02"],
+    "panda": ["plant.friction.scale=effort", "plant.friction.fc=0.02", "plant.friction.fv=0.02",
+              'robot.locked_joints=["panda_finger_joint1", "panda_finger_joint2"]'],
+}  # fmt: skip
 
 
-def bare_cost(robot, calls: dict[str, int], n_steps: int) -> float:
-    """Seconds for the Pinocchio calls of ``n_steps`` control steps, nothing else."""
+def bare_cost(robot, calls: dict[str, int], n_calls: int) -> float:
+    """Seconds for ``n_calls`` sub-steps' Pinocchio calls, nothing else."""
     model, data = robot.model, robot.model.createData()
-    q, v, tau = np.full(robot.n_joints, 0.3), np.full(robot.n_joints, 0.5), np.ones(robot.n_joints)
+    n = robot.n_joints
+    q, v, tau = np.full(n, 0.3), np.full(n, 0.5), np.ones(n)
+    functions = {
+        "aba": lambda: pin.aba(model, data, q, v, tau),
+        "crba": lambda: pin.crba(model, data, q),
+        "nonLinearEffects": lambda: pin.nonLinearEffects(model, data, q, v),
+    }
     start = time.perf_counter()
     for name, count in calls.items():
-        if name == "aba":
-            for _ in range(count * n_steps):
-                pin.aba(model, data, q, v, tau)
-        elif name == "crba":
-            for _ in range(count * n_steps):
-                pin.crba(model, data, q)
-        else:
-            for _ in range(count * n_steps):
-                pin.nonLinearEffects(model, data, q, v)
+        call = functions[name]
+        for _ in range(count * n_calls):
+            call()
     return time.perf_counter() - start
+
+
+def robot_config(name: str):
+    """FCC with friction on ``name`` (see the module docstring)."""
+    base = scenario_config(default_base_config(), "normal", "fcc")
+    if name == "paper-2dof":
+        return base
+    from fcc_pin.config import apply_overrides, config_from_dict, config_to_dict
+
+    data = apply_overrides(config_to_dict(base), [f"robot.name={name}", "controller.mbar=auto",
+                                                  *ROBOT_SETTINGS[name]])  # fmt: skip
+    return config_from_dict(data)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--repeat", type=int, default=3, help="best of this many runs")
+    parser.add_argument("--robots", default="paper-2dof,ur5,panda")
+    parser.add_argument("--integrators", default=",".join(CALLS))
     args = parser.parse_args()
-    base = scenario_config(default_base_config(), "normal", "fcc")
-    robot = load_robot()
-    print(f"{'integrator':<22}{'loop µs/step':>14}{'bare µs/step':>14}{'ratio':>8}")
-    for integrator, calls in CALLS.items():
-        config = replace(base, **{"plant.integrator": integrator})
-        simulate(replace(config, **{"sim.duration": 0.1}), robot=robot)  # warm the JIT cache
-        loop = min(simulate(config, robot=robot).wall_time for _ in range(args.repeat))
-        bare = min(bare_cost(robot, calls, config.n_steps) for _ in range(args.repeat))
-        n = config.n_steps
-        print(f"{integrator:<22}{loop / n * 1e6:14.2f}{bare / n * 1e6:14.2f}{loop / bare:8.2f}")
+    warnings.simplefilter("ignore")  # explicit-integrator and M̄ notices
+    header = ("robot", "integrator", "loop µs/step", "bare µs/step", "ratio", "aba floor",
+              "loop/floor")  # fmt: skip
+    print(f"{header[0]:<12}{header[1]:<21}" + "".join(f"{h:>13}" for h in header[2:]))
+    for name in args.robots.split(","):
+        config = robot_config(name)
+        robot = load_robot_from_config(config.robot)
+        for integrator in args.integrators.split(","):
+            run = replace(config, **{"plant.integrator": integrator})
+            simulate(replace(run, **{"sim.duration": 0.1}), robot=robot)  # warm the JIT cache
+            loop = min(simulate(run, robot=robot).wall_time for _ in range(args.repeat))
+            n_sub = run.n_steps * run.sim.substeps
+            bare = min(bare_cost(robot, CALLS[integrator], n_sub) for _ in range(args.repeat))
+            floor = min(bare_cost(robot, {"aba": 1}, n_sub) for _ in range(args.repeat))
+            per = 1e6 / run.n_steps
+            print(f"{name:<12}{integrator:<21}{loop * per:13.2f}{bare * per:13.2f}"
+                  f"{loop / bare:13.2f}{floor * per:13.2f}{loop / floor:13.2f}")  # fmt: skip
 
 
 if __name__ == "__main__":

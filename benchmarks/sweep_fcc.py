@@ -21,7 +21,7 @@ import numpy as np
 from fcc_pin import compute_metrics, improvement, simulate
 from fcc_pin.config import replace
 from fcc_pin.errors import SimulationDivergedError
-from fcc_pin.reproduce import SCENARIOS, default_base_config, scenario_config
+from fcc_pin.experiments.reproduce import SCENARIOS, default_base_config, scenario_config
 
 ETAS = (0.0, 100.0, 300.0, 1000.0, 2000.0, 5000.0, 10000.0, 30000.0, 100000.0)
 SPANS = (0.02, 0.05, 0.1, 0.2, 0.5, 1.0)

@@ -43,9 +43,9 @@ import numpy as np
 from fcc_pin.config import load_config
 from fcc_pin.controllers import CONTROLLERS, make_controller
 from fcc_pin.errors import SimulationDivergedError
-from fcc_pin.metrics import compute_metrics
-from fcc_pin.robot import load_robot_from_config
-from fcc_pin.simulation import simulate
+from fcc_pin.experiments.metrics import compute_metrics
+from fcc_pin.loop.simulation import simulate
+from fcc_pin.model.robot import load_robot_from_config
 
 SCENARIOS = (0.0, 50.0, 100.0)
 """fv = fc (N·m·s/rad and N·m) of the paper's three friction scenarios."""

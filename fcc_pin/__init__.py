@@ -25,10 +25,10 @@ from fcc_pin.errors import (
     RobotLoadError,
     SimulationDivergedError,
 )
-from fcc_pin.metrics import Metrics, compute_metrics, improvement
-from fcc_pin.result import Result
-from fcc_pin.robot import Robot, load_robot, load_robot_from_config
-from fcc_pin.simulation import simulate
+from fcc_pin.experiments.metrics import Metrics, compute_metrics, improvement
+from fcc_pin.loop.result import Result
+from fcc_pin.loop.simulation import simulate
+from fcc_pin.model.robot import Robot, load_robot, load_robot_from_config
 
 __all__ = [
     "CONTROLLERS",

@@ -19,10 +19,7 @@ def _progress(message: str) -> None:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from fcc_pin.model_check import check_model
-    from fcc_pin.plots import write_all_figures
-    from fcc_pin.report import write_report
-    from fcc_pin.reproduce import (
+    from fcc_pin.experiments.reproduce import (
         format_table,
         process_pool,
         run_reproduction,
@@ -30,7 +27,10 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         write_animations,
         write_reproduction,
     )
-    from fcc_pin.studies import run_studies
+    from fcc_pin.experiments.studies import run_studies
+    from fcc_pin.model.check import check_model
+    from fcc_pin.report import write_report
+    from fcc_pin.report.figures import write_all_figures
 
     base = load_config(args.config, args.set)
     with staged_output(args.out, args.force) as staging:
@@ -65,8 +65,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    from fcc_pin.metrics import compute_metrics
-    from fcc_pin.simulation import simulate
+    from fcc_pin.experiments.metrics import compute_metrics
+    from fcc_pin.loop.simulation import simulate
 
     config = load_config(args.config, args.set)
     result = simulate(config)
@@ -122,8 +122,8 @@ def _view_live(result: object, time_scale: float) -> None:
 
 
 def _cmd_robustness(args: argparse.Namespace) -> int:
-    from fcc_pin.reproduce import process_pool, staged_output
-    from fcc_pin.robustness import format_table, run_robustness, write_robustness
+    from fcc_pin.experiments.reproduce import process_pool, staged_output
+    from fcc_pin.experiments.robustness import format_table, run_robustness, write_robustness
 
     base = load_config(args.config, args.set)
     with staged_output(args.out, args.force) as staging:
@@ -139,7 +139,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
 
 
 def _cmd_check_model(args: argparse.Namespace) -> int:
-    from fcc_pin.model_check import check_model
+    from fcc_pin.model.check import check_model
 
     report = check_model(n_states=args.states, seed=args.seed)
     if args.json:

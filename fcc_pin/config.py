@@ -99,7 +99,7 @@ class FrictionConfig:
     """Joint friction: eq. 41 by default, optionally Stribeck, LuGre and cogging.
 
     With the defaults, F_i = fv_i·q̇_i + fc_i·sgn(q̇_i) (eq. 41). See
-    :mod:`fcc_pin.friction` for the extended models.
+    :mod:`fcc_pin.plant.friction` for the extended models.
 
     Attributes:
         model: ``"static"`` (eq. 41, optionally with Stribeck decay) or ``"lugre"``.
@@ -174,15 +174,17 @@ class PlantConfig:
 
     Attributes:
         friction: Joint friction.
-        integrator: ``"semi-implicit-euler"``, ``"rk4"`` or ``"sticking"`` (set-valued
-            Coulomb friction solved in the velocity update, so joints can stick).
+        integrator: ``"sticking"`` (default: set-valued Coulomb/static friction solved
+            exactly in the velocity update, so joints can stick), ``"semi-implicit-euler"``
+            or ``"rk4"`` (explicit, sgn(0) = 0: a joint that should stick chatters
+            through zero at each reversal).
         external_torque: Constant external joint torque τ_d per joint (N·m), eq. 1.
         disturbance: Time-varying external torque.
         payload: Payload change during the run.
     """
 
     friction: FrictionConfig = field(default_factory=FrictionConfig)
-    integrator: Literal["semi-implicit-euler", "rk4", "sticking"] = "semi-implicit-euler"
+    integrator: Literal["sticking", "semi-implicit-euler", "rk4"] = "sticking"
     external_torque: Vector = 0.0
     disturbance: DisturbanceConfig = field(default_factory=DisturbanceConfig)
     payload: PayloadConfig = field(default_factory=PayloadConfig)
@@ -230,9 +232,14 @@ class SensingConfig:
     measurement delay → optional first-order filter on the acceleration.
 
     Attributes:
-        acceleration: Source of the TDE acceleration q̈_{k−1}: ``"ideal"`` (the plant's
-            true acceleration at the end of the last period) or ``"finite-difference"``
-            ((q_k − 2q_{k−1} + q_{k−2})/L² from measured positions).
+        acceleration: Source of the TDE acceleration q̈_{k−1}: ``"ideal"`` (default: the
+            plant's exact mean acceleration over the last period, (q̇_k − q̇_{k−1})/L,
+            which makes u_{k−1} − M̄·q̈_{k−1} the period's exact mean of u − M̄·q̈ and
+            converges with the sub-step under every integrator), ``"end-of-period"`` (the
+            plant's acceleration at t_k⁻: exact under ``sticking``, but under the explicit
+            integrators it takes sgn() of a velocity that chatters around zero and does
+            not converge with Coulomb friction) or ``"finite-difference"``
+            ((q_k − 2q_{k−1} + q_{k−2})/L² from measured positions, what a robot has).
         velocity: ``"sensor"`` (true velocity plus noise) or ``"backward-difference"``
             ((q_k − q_{k−1})/L from measured positions).
         noise: Additive measurement noise.
@@ -242,7 +249,7 @@ class SensingConfig:
             acceleration (0: no filter).
     """
 
-    acceleration: Literal["ideal", "finite-difference"] = "ideal"
+    acceleration: Literal["ideal", "end-of-period", "finite-difference"] = "ideal"
     velocity: Literal["sensor", "backward-difference"] = "sensor"
     noise: NoiseConfig = field(default_factory=NoiseConfig)
     quantization: int = field(default=0, metadata={"ge": 0, "doc": "counts/rev"})

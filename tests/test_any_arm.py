@@ -28,8 +28,8 @@ import pytest
 
 import fcc_pin
 from fcc_pin import compute_metrics, load_config, load_robot
-from fcc_pin.stability import check_mbar, default_mbar
-from fcc_pin.trajectory import make_checked_trajectory
+from fcc_pin.loop.trajectory import make_checked_trajectory
+from fcc_pin.model.mbar import check_mbar, default_mbar
 
 DURATION = 6.0
 ARMS = {

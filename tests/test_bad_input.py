@@ -43,7 +43,36 @@ def _loop(text):
     return text.replace("</robot>", extra + "</robot>")
 
 
+def _inverted_limit(text):
+    return text.replace('<limit lower="-6.3" upper="6.3"', '<limit lower="1.0" upper="-1.0"', 1)
+
+
+def _negative_mass(text):
+    return text.replace('<mass value="3.0"/>', '<mass value="-3.0"/>', 1)
+
+
+def _nan_mass(text):
+    return text.replace('<mass value="3.0"/>', '<mass value="nan"/>', 1)
+
+
+def _not_psd(text):
+    return text.replace('ixx="0.0024" ixy="0.0"', 'ixx="0.0024" ixy="0.5"', 1)
+
+
+def _triangle(text):
+    # positive definite, but Ixx + Iyy = 0.4024 < Izz = 0.9: no mass distribution has it
+    return text.replace('iyy="0.4" iyz="0.0" izz="0.4"', 'iyy="0.4" iyz="0.0" izz="0.9"', 1)
+
+
 URDF_CASES = {
+    "urdf-inverted-limit": (_inverted_limit, "joint 'joint1' has limit lower = 1 > upper = -1: "
+                            "expected lower <= upper"),
+    "urdf-negative-mass": (_negative_mass, "link 'link2' has mass -3 kg: expected a mass >= 0 kg"),
+    "urdf-nan-mass": (_nan_mass, "link 'link2' has mass nan: expected a finite mass >= 0 kg"),
+    "urdf-inertia-not-psd": (_not_psd, "link 'link2' has an inertia tensor that is not positive "
+                             "semi-definite (principal moments -0.3369, 0.4, 0.7393"),
+    "urdf-inertia-triangle": (_triangle, "link 'link2' has principal moments 0.0024, 0.4, 0.9 "
+                              "kg·m² that violate the triangle inequality I1 + I2 >= I3"),
     "urdf-bad-xml": (_bad_xml, "not well-formed XML"),
     "urdf-missing-inertial": (_no_inertial, "the mass matrix is singular"),
     "urdf-zero-axis": (_zero_axis, "has axis xyz='0 0 0': expected three numbers, not all zero"),
@@ -79,6 +108,8 @@ CLI_CASES = {
                                     "expected a static level >= the Coulomb level"),
     "config-lugre-integrator": (["--set", "plant.friction.model=lugre", "--set",
                                  "plant.integrator=rk4"], "LuGre friction model is integrated"),
+    "config-run-too-long": (["--set", "sim.duration=1e7"],
+                            "sim.duration = 1e+07 s: the run would keep ≈ "),
     "state-runaway": (["--set", "robot.name=double_pendulum", "--set", "controller.name=tdc",
                        "--set", "controller.mbar=5", "--set", "trajectory.amplitude=0.5",
                        "--set", "sim.duration=5"], "simulation diverged at t = "),
@@ -141,7 +172,7 @@ def test_existing_output_directory_is_refused_then_replaced_with_force(tmp_path,
 
 
 def test_interrupted_run_leaves_no_half_written_output(tmp_path, monkeypatch, capsys):
-    import fcc_pin.reproduce as reproduce
+    import fcc_pin.experiments.reproduce as reproduce
 
     def explode(*args, **kwargs):
         raise KeyboardInterrupt

@@ -12,13 +12,13 @@ from fcc_pin.controllers.base import DDQ, DDQ_D, DQ, DQ_D, Q_D, Q, U
 from fcc_pin.controllers.ctc import CTC, CTCConfig, perturbed_model
 from fcc_pin.controllers.fcc import FCC, FCCConfig
 from fcc_pin.controllers.fls import FLS, FLSConfig, rule_outputs
+from fcc_pin.controllers.fuzzy import basis
 from fcc_pin.controllers.ivf import IVFConfig
 from fcc_pin.controllers.ntsm import NTSM, NTSMConfig
 from fcc_pin.errors import ConfigError
-from fcc_pin.fuzzy import basis
-from fcc_pin.metrics import compute_metrics
-from fcc_pin.robot import load_robot
-from fcc_pin.simulation import simulate
+from fcc_pin.experiments.metrics import compute_metrics
+from fcc_pin.loop.simulation import simulate
+from fcc_pin.model.robot import load_robot
 
 L = 1e-3
 
@@ -172,7 +172,7 @@ def test_fls_is_fcc_without_adaptation_bit_for_bit(robot) -> None:  # noqa: ANN0
 
 def test_fls_rule_map_is_an_odd_saturating_gain() -> None:
     cfg = FLSConfig(mbar=0.15, kappa=300.0, s_max=0.2)
-    from fcc_pin.fuzzy import uniform_partition
+    from fcc_pin.controllers.fuzzy import uniform_partition
 
     p = uniform_partition(1, cfg.n_sets, 0.2, cfg.width)
     theta = rule_outputs(cfg, 1)[0]

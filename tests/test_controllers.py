@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 from fcc_pin import load_config, simulate
 from fcc_pin.controllers import FCC, TDC, FCCConfig, TDCConfig
 from fcc_pin.controllers.base import DDQ, DDQ_D, DQ, DQ_D, OBS_ROWS, Q_D, Q, U
-from fcc_pin.fuzzy import basis, basis_into, memberships, uniform_partition
+from fcc_pin.controllers.fuzzy import basis, basis_into, memberships, uniform_partition
 
 
 @settings(max_examples=200, deadline=None)

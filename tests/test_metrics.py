@@ -6,7 +6,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from fcc_pin import compute_metrics, improvement, load_config, simulate
-from fcc_pin.metrics import error_metrics
+from fcc_pin.experiments.metrics import error_metrics
 
 errors = arrays(np.float64, st.tuples(st.integers(1, 200), st.integers(1, 3)),
                 elements=st.floats(-1.0, 1.0))  # fmt: skip

@@ -10,10 +10,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from fcc_pin import closed_form as cf
 from fcc_pin.errors import ConfigError
-from fcc_pin.model_check import ModelCheckReport, check_model
-from fcc_pin.paper_arm import PaperArmParams
+from fcc_pin.model import closed_form as cf
+from fcc_pin.model.check import ModelCheckReport, check_model
+from fcc_pin.model.paper_arm import PaperArmParams
 
 # Round-off of these ~O(1..100) quantities is ~1e-13; 1e-9 is a generous bound.
 TOL = 1e-9

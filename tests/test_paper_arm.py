@@ -1,4 +1,4 @@
-"""Tests of the paper's arm URDF (fcc_pin.paper_arm)."""
+"""Tests of the paper's arm URDF (fcc_pin.model.paper_arm)."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ import pinocchio as pin
 import pytest
 
 from fcc_pin.errors import ConfigError
-from fcc_pin.paper_arm import (
+from fcc_pin.model.paper_arm import (
     END_EFFECTOR_FRAME,
     JOINT_NAMES,
     LINK_COLOURS,

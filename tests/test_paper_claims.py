@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from fcc_pin import load_config
-from fcc_pin.reproduce import run_reproduction
+from fcc_pin.experiments.reproduce import run_reproduction
 
 EXPECTED = {
     "none": ["ntsm", "fls", "fcc-tuned", "ctc", "fcc", "ivf", "tdc"],

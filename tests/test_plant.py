@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from fcc_pin.closed_form import coriolis_vector, gravity_corrected, mass_matrix
-from fcc_pin.friction import JointFriction
-from fcc_pin.paper_arm import PaperArmParams
-from fcc_pin.plant import INTEGRATORS, Plant
+from fcc_pin.model.closed_form import coriolis_vector, gravity_corrected, mass_matrix
+from fcc_pin.model.paper_arm import PaperArmParams
+from fcc_pin.plant.friction import JointFriction
+from fcc_pin.plant.plant import INTEGRATORS, Plant
 
 TABLE1 = PaperArmParams()
 
@@ -143,8 +143,35 @@ def test_external_torque_opposes_the_motor_like_eq_1(paper_robot):
 
 
 def test_end_of_period_acceleration_is_the_true_one(paper_robot):
-    plant = make_plant(paper_robot, "rk4", fv=10.0, fc=10.0)
+    friction = JointFriction.viscous_coulomb(np.full(2, 10.0), np.full(2, 10.0))
+    plant = Plant(paper_robot, friction, "rk4", 1e-3, 10, acceleration_definition="end-of-period")
     plant.reset(np.array([0.1, 0.2]), np.array([0.3, 0.4]))
     u = np.array([40.0, 12.0])
     plant.advance(u)
     np.testing.assert_allclose(plant.acceleration, plant.forward_dynamics(u), rtol=1e-12)
+
+
+@pytest.mark.parametrize("integrator", INTEGRATORS)
+def test_period_mean_acceleration_is_the_velocity_change_over_the_period(paper_robot, integrator):
+    # The default definition: (q̇_k − q̇_{k−1})/L, exactly (one subtraction and one scaling
+    # of O(10) rad/s values: round-off ~1e-15·10/1e-3 ≈ 1e-11 rad/s²).
+    plant = make_plant(paper_robot, integrator, fv=10.0, fc=10.0)
+    plant.reset(np.array([0.1, 0.2]), np.array([0.3, -0.4]))
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        before = plant.dq.copy()
+        plant.advance(rng.uniform(-60.0, 60.0, 2))
+        np.testing.assert_allclose(plant.acceleration, (plant.dq - before) / 1e-3, atol=1e-9)
+
+
+def test_sticking_end_of_period_acceleration_is_zero_on_a_stuck_joint(paper_robot):
+    # Gravity-free joint 2 balanced inside its friction band: it must stay exactly at rest,
+    # so its end-of-period acceleration is exactly 0 (not ±Fc/M chatter).
+    friction = JointFriction.viscous_coulomb(np.zeros(2), np.full(2, 500.0))
+    plant = Plant(paper_robot, friction, "sticking", 1e-3, 10,
+                  acceleration_definition="end-of-period")  # fmt: skip
+    plant.reset(np.array([0.0, 0.0]), np.zeros(2))
+    for _ in range(10):
+        plant.advance(np.zeros(2))
+    np.testing.assert_array_equal(plant.dq, 0.0)
+    np.testing.assert_array_equal(plant.acceleration, 0.0)

@@ -4,14 +4,14 @@ import numpy as np
 import pytest
 
 from fcc_pin import load_config, simulate
-from fcc_pin.closed_form import gravity_corrected
 from fcc_pin.config import SensingConfig, config_from_dict
 from fcc_pin.controllers.base import DDQ, DQ, OBS_ROWS, Q
-from fcc_pin.disturbance import disturbance_profile
-from fcc_pin.friction import JointFriction, lugre_advance, lugre_torque
-from fcc_pin.paper_arm import PaperArmParams
-from fcc_pin.plant import Plant
-from fcc_pin.sensing import Sensor
+from fcc_pin.loop.sensing import Sensor
+from fcc_pin.model.closed_form import gravity_corrected
+from fcc_pin.model.paper_arm import PaperArmParams
+from fcc_pin.plant.disturbance import disturbance_profile
+from fcc_pin.plant.friction import JointFriction, lugre_advance, lugre_torque
+from fcc_pin.plant.plant import Plant
 
 NORMAL = ["plant.friction.fv=50", "plant.friction.fc=50"]
 

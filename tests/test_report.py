@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import html
 import re
 import struct
 import sys
@@ -14,24 +15,25 @@ import pytest
 from fcc_pin.config import load_config
 from fcc_pin.controllers import CONTROLLERS
 from fcc_pin.errors import FccPinError
-from fcc_pin.model_check import check_model
-from fcc_pin.plots import (
+from fcc_pin.experiments.reproduce import PAPER, Reproduction, run_reproduction
+from fcc_pin.experiments.studies import STUDY_KEYS, InlineExecutor, run_studies
+from fcc_pin.model.check import check_model
+from fcc_pin.report import (
+    claims_table,
+    flatten_paper,
+    html_page,
+    markdown_to_html,
+    orderings,
+    paper_comparison,
+    write_report,
+)
+from fcc_pin.report.figures import (
     FIGURE_KINDS,
     controller_label,
     decimate_minmax,
     write_all_figures,
     write_scenario_figures,
 )
-from fcc_pin.report import (
-    claims_table,
-    flatten_paper,
-    markdown_to_html,
-    orderings,
-    paper_comparison,
-    write_report,
-)
-from fcc_pin.reproduce import PAPER, Reproduction, run_reproduction
-from fcc_pin.studies import STUDY_KEYS, InlineExecutor, run_studies
 
 QUICK = ["sim.duration=4", "metrics.window_periods=0.5"]
 
@@ -240,7 +242,7 @@ def test_report_writes_its_own_figures_and_embeds_them(written: dict, tmp_path: 
     assert f"{row} 86.198 | n/a |" in text
 
 
-def test_markdown_to_html_subset() -> None:
+def test_markdown_to_html_subset(tmp_path: Path) -> None:
     text = "\n".join([
         "# Title *it* & more", "", "A paragraph with `a|b` and **bold** and [link](x.html).",
         "continued.", "", "- item one", "- item `two`", "",
@@ -249,12 +251,27 @@ def test_markdown_to_html_subset() -> None:
     ])  # fmt: skip
     out = markdown_to_html(text)
     assert '<h1 id="title-it-more">Title <em>it</em> &amp; more</h1>' in out
-    assert "<p>A paragraph with <code>a|b</code> and <strong>bold</strong> and " \
-           '<a href="x.html">link</a>. continued.</p>' in out  # fmt: skip
+    # the two source lines make one paragraph (joined by a line break, i.e. white space)
+    assert re.search(
+        r"<p>A paragraph with <code>a\|b</code> and <strong>bold</strong> and "
+        r'<a href="x.html">link</a>\.\s+continued\.</p>', out
+    )  # fmt: skip
     assert "<ul>\n<li>item one</li>\n<li>item <code>two</code></li>\n</ul>" in out
     assert "<th>b | c</th>" in out and "<td>x | y</td>" in out
+    assert out.count("<table>") == 1 and "|---|" not in out
     assert '<figure><img src="fig.png" alt="caption"><figcaption>caption</figcaption>' in out
-    assert '<pre><code class="language-json">{"k": "&lt;v&gt;"}</code></pre>' in out
+    code = re.search(r'<pre><code class="language-json">(.*?)</code></pre>', out, flags=re.S)
+    assert code and html.unescape(code.group(1)).strip() == '{"k": "<v>"}'
+    assert "<v>" not in out  # HTML special characters are escaped, in code and in text
+    raw = markdown_to_html("a <script>x</script> & b < c\n\n| <i>h</i> |\n|---|\n| `<k>` |")
+    assert "<script>" not in raw and "&lt;script&gt;" in raw and "&amp; b &lt; c" in raw
+    assert "<th>&lt;i&gt;h&lt;/i&gt;</th>" in raw and "<td><code>&lt;k&gt;</code></td>" in raw
+    # images next to the page are embedded when a base directory is given
+    (tmp_path / "fig.png").write_bytes(b"\x89PNG\r\n\x1a\nfake")
+    embedded = markdown_to_html("![caption](fig.png)", base=tmp_path)
+    assert '<img src="data:image/png;base64,iVBORw0KGgpmYWtl" alt="caption">' in embedded
+    page = html_page(text)
+    assert page.startswith("<!DOCTYPE html>") and "<title>Title it &amp; more</title>" in page
 
 
 def test_decimation_keeps_the_envelope() -> None:

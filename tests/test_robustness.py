@@ -3,7 +3,7 @@
 import json
 
 from fcc_pin.cli import main
-from fcc_pin.robustness import CASES
+from fcc_pin.experiments.robustness import CASES
 
 
 def test_robustness_writes_table_json_and_figures(tmp_path, capsys):

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from fcc_pin import load_config, load_robot
-from fcc_pin.stability import (
+from fcc_pin.loop.trajectory import make_trajectory
+from fcc_pin.model.mbar import (
     check_mbar,
     default_mbar,
     eq12_eigenvalues,
@@ -14,7 +15,6 @@ from fcc_pin.stability import (
     mbar_bounds,
     random_configurations,
 )
-from fcc_pin.trajectory import make_trajectory
 
 PANDA_FINGERS = ["panda_finger_joint1", "panda_finger_joint2"]
 ARMS = {

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fcc_pin import ConfigError, config_to_dict, load_config, load_robot
-from fcc_pin.trajectory import (
+from fcc_pin.loop.trajectory import (
     LIMIT_MARGIN,
     QuinticTrajectory,
     SineTrajectory,

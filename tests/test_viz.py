@@ -23,7 +23,8 @@ import umsgpack
 from fcc_pin import viz
 from fcc_pin.config import RobotConfig
 from fcc_pin.errors import FccPinError
-from fcc_pin.robot import load_robot
+from fcc_pin.model.robot import load_robot
+from fcc_pin.viz import export as viz_export
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -114,7 +115,7 @@ def test_export_is_atomic(tmp_path, arm, run, monkeypatch):
     def broken_fsync(fd: int) -> None:
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(viz.os, "fsync", broken_fsync)
+    monkeypatch.setattr(viz_export.os, "fsync", broken_fsync)
     with pytest.raises(OSError, match="No space left"):
         viz.export_html(arm, t, q, path=target)
     assert target.read_text() == "previous"
@@ -218,7 +219,7 @@ def test_robot_without_visual_model(arm, tmp_path):
         viz.export_html(bare, [0.0], [[0.0, 0.0]], path=tmp_path / "x.html")
     with pytest.raises(viz.VisualizationError, match="no visual model"):
         viz.show(bare, viewer=viz._offline_viewer())
-    with pytest.raises(viz.VisualizationError, match="expected an fcc_pin.robot.Robot"):
+    with pytest.raises(viz.VisualizationError, match="expected an fcc_pin.model.robot.Robot"):
         viz.show("paper-2dof")  # type: ignore[arg-type]
     assert not (tmp_path / "x.html").exists()
 

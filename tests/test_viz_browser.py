@@ -17,7 +17,7 @@ import pinocchio as pin
 import pytest
 
 from fcc_pin import viz
-from fcc_pin.robot import load_robot
+from fcc_pin.model.robot import load_robot
 
 WIDTH, HEIGHT = 800, 600
 LAUNCH_ARGS = [

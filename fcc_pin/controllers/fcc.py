@@ -25,8 +25,8 @@ import numba
 import numpy as np
 
 from fcc_pin.controllers.base import DQ, DQ_D, Q_D, Controller, Q
+from fcc_pin.controllers.fuzzy import FuzzyPartition, basis_into, uniform_partition
 from fcc_pin.controllers.tde import TdeConfig, TdeGains, desired_error_dynamics, tde_estimate
-from fcc_pin.fuzzy import FuzzyPartition, basis_into, uniform_partition
 from fcc_pin.vectors import Vector, ge0, gt0, per_joint
 
 

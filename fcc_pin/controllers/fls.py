@@ -29,8 +29,8 @@ from typing import Literal
 import numpy as np
 
 from fcc_pin.controllers.fcc import FCC, FCCConfig
+from fcc_pin.controllers.fuzzy import uniform_partition
 from fcc_pin.controllers.tde import TdeConfig
-from fcc_pin.fuzzy import uniform_partition
 from fcc_pin.vectors import Vector, ge0, gt0, per_joint
 
 

@@ -30,7 +30,7 @@ class TdeConfig(ControllerConfig):
         mbar: Diagonal of the constant inertia estimate M̄ (kg·m²), per joint, or
             ``"auto"``: the paper's 0.15 on the paper's arm, otherwise half the bound
             of eq. 12 computed from Pinocchio's M(θ) along the reference
-            (:func:`fcc_pin.stability.default_mbar`). Resolved before the run starts;
+            (:func:`fcc_pin.model.mbar.default_mbar`). Resolved before the run starts;
             the result's config holds the numbers.
         k1: Sliding-surface gain k1 (1/s), per joint.
         k2: Second error-dynamics gain k2 (1/s), per joint.
@@ -56,7 +56,7 @@ class TdeGains:
         if config.mbar == "auto":
             raise ConfigError(
                 'controller.mbar = "auto" must be resolved for a robot first: '
-                "fcc_pin.simulate does it, or use fcc_pin.stability.default_mbar"
+                "fcc_pin.simulate does it, or use fcc_pin.model.mbar.default_mbar"
             )
         mbar = per_joint(config.mbar, n_joints, "controller.mbar")
         k1 = per_joint(config.k1, n_joints, "controller.k1")

@@ -1,0 +1,109 @@
+"""Tracking metrics of the paper (MAV, RMS, Var) plus control effort and chattering."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from fcc_pin.errors import ConfigError
+from fcc_pin.loop.result import Result
+from fcc_pin.loop.trajectory import make_trajectory
+
+
+@dataclass(frozen=True)
+class Metrics:
+    """Per-joint summary of one run over a time window.
+
+    Attributes:
+        MAV: max |e| (rad).
+        RMS: sqrt(mean e²) (rad).
+        Var: population variance of e (rad²).
+        max_u: max |u| (N·m).
+        mean_du: mean |u_k − u_{k−1}| (N·m per sample), a chattering measure.
+        window: (start, stop) times of the window (s).
+    """
+
+    MAV: list[float]
+    RMS: list[float]
+    Var: list[float]
+    max_u: list[float]
+    mean_du: list[float]
+    window: tuple[float, float]
+
+    def to_dict(self) -> dict[str, object]:
+        """Plain dict for JSON."""
+        data = asdict(self)
+        data["window"] = list(self.window)
+        return data
+
+
+def error_metrics(error: np.ndarray) -> dict[str, np.ndarray]:
+    """MAV, RMS and Var of an error array along axis 0.
+
+    Args:
+        error: Errors, shape ``(N, n)`` (rad).
+
+    Returns:
+        Per-column ``MAV`` (rad), ``RMS`` (rad) and ``Var`` (population, rad²).
+    """
+    error = np.asarray(error, dtype=float)
+    if error.ndim == 1:
+        error = error[:, None]
+    if error.shape[0] == 0:
+        raise ConfigError("metrics window holds no samples: expected at least one")
+    return {
+        "MAV": np.max(np.abs(error), axis=0),
+        "RMS": np.sqrt(np.mean(error**2, axis=0)),
+        "Var": np.var(error, axis=0),
+    }
+
+
+def window_slice(result: Result, window_periods: float | None = None) -> slice:
+    """Samples of the last ``window_periods`` periods of the reference.
+
+    A run shorter than the window is summarised over its whole length (the returned
+    metrics state the window they used).
+    """
+    periods = result.config.metrics.window_periods if window_periods is None else window_periods
+    if not periods > 0:
+        raise ConfigError(f"metrics.window_periods = {periods!r}: expected a value > 0")
+    ref_period = make_trajectory(result.config.trajectory, result.n_joints).period
+    span = periods * ref_period
+    duration = result.t.shape[0] * result.config.sim.period
+    n_window = min(int(round(min(span, duration) / result.config.sim.period)), result.t.shape[0])
+    return slice(result.t.shape[0] - n_window, result.t.shape[0])
+
+
+def compute_metrics(result: Result, window_periods: float | None = None) -> Metrics:
+    """MAV/RMS/Var of e = q_d − q and effort/chattering of u over the metrics window.
+
+    Args:
+        result: A simulation result.
+        window_periods: Periods of the reference at the end of the run; ``None`` uses
+            ``result.config.metrics.window_periods`` (default 3, as in the paper).
+    """
+    window = window_slice(result, window_periods)
+    em = error_metrics(result.error[window])
+    u = result.u[window]
+    du = np.abs(np.diff(u, axis=0)).mean(axis=0) if u.shape[0] > 1 else np.zeros(u.shape[1])
+    return Metrics(
+        MAV=em["MAV"].tolist(),
+        RMS=em["RMS"].tolist(),
+        Var=em["Var"].tolist(),
+        max_u=np.max(np.abs(u), axis=0).tolist(),
+        mean_du=du.tolist(),
+        window=(float(result.t[window.start]), float(result.t[-1])),
+    )
+
+
+def improvement(baseline: np.ndarray | list[float], other: np.ndarray | list[float]) -> np.ndarray:
+    """Improvement of ``other`` over ``baseline`` in % (Remark 4): (b − o)/b·100.
+
+    Args:
+        baseline: Baseline values (e.g. TDC's Var per joint).
+        other: Compared values (e.g. FCC's Var per joint).
+    """
+    b, o = np.asarray(baseline, dtype=float), np.asarray(other, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(b > 0, (b - o) / b * 100.0, np.nan)

@@ -1,0 +1,330 @@
+"""The paper's experiments (Section 4): three friction scenarios × controllers.
+
+:func:`run_reproduction` simulates every (scenario, controller) pair on the paper's
+arm, computes MAV/RMS/Var over the last three reference cycles, the variance
+improvement over TDC (Remark 4), and writes everything into one output directory.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import multiprocessing
+import os
+import shutil
+import tempfile
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from fcc_pin.config import RunConfig, apply_overrides, config_from_dict, config_to_dict
+from fcc_pin.errors import ConfigError, OutputExistsError
+from fcc_pin.experiments.metrics import Metrics, compute_metrics, improvement
+from fcc_pin.loop.result import Result
+from fcc_pin.loop.simulation import simulate
+from fcc_pin.model.robot import Robot, load_robot_from_config
+
+SCENARIOS: dict[str, float] = {"none": 0.0, "normal": 50.0, "significant": 100.0}
+"""Scenario name → Fv = Fc on both joints (N·m·s/rad and N·m), Sections 4.1–4.3."""
+
+CONTROLLER_ORDER: tuple[str, ...] = ("tdc", "ntsm", "fcc", "ivf", "fls", "ctc", "fcc-tuned")
+"""Runs of ``reproduce``: the paper's three (TDC first: every improvement is over it),
+our other baselines, and FCC tuned with the baselines' protocol."""
+
+VARIANTS: dict[str, tuple[str, tuple[str, ...]]] = {
+    "fcc-tuned": ("fcc", ("controller.eta=5000", "controller.s_max=0.1")),
+}
+"""Label → (controller, overrides) for runs that are not a controller's defaults.
+
+``fcc-tuned`` is FCC tuned exactly like the baselines in
+``benchmarks/tune_baselines.py`` (lowest mean RMS over joints and scenarios with
+mean|Δu| ≤ 2× TDC's and no divergence; grid in ``benchmarks/sweep_fcc.py --fine``).
+FCC's defaults (η = 2000, s_max = 0.2) keep a 5× margin in η to instability instead.
+"""
+
+PAPER: dict[str, Any] = {
+    "improvement_var_pct": {
+        "none": [86.198, 71.286],
+        "normal": [96.105, 96.376],
+        "significant": [97.885, 97.712],
+    },
+    "var": {"none": {"tdc": [1.3575e-4, None], "fcc": [1.875e-5, None]}},
+    "fcc_max_error_rad": {"none": [0.01, 0.005]},
+    "average_improvement_pct": {"joint": [93.0623, 88.125], "abstract": 90.59},
+}
+"""Every number the paper publishes about its simulations (DESIGN §7)."""
+
+
+@dataclass
+class Reproduction:
+    """Metrics of every (scenario, controller) run plus the base config.
+
+    Attributes:
+        base: Configuration shared by all runs (friction and controller vary).
+        metrics: ``metrics[scenario][controller]``.
+        results: The runs' results, same keys (kept in memory for plots).
+    """
+
+    base: RunConfig
+    metrics: dict[str, dict[str, Metrics]] = field(default_factory=dict)
+    results: dict[str, dict[str, Result]] = field(default_factory=dict)
+
+    def improvements(self, baseline: str = "tdc") -> dict[str, dict[str, list[float]]]:
+        """Variance improvement (%) of every controller over ``baseline`` per scenario."""
+        out: dict[str, dict[str, list[float]]] = {}
+        for scenario, by_ctrl in self.metrics.items():
+            if baseline not in by_ctrl:
+                continue
+            base_var = by_ctrl[baseline].Var
+            out[scenario] = {
+                name: improvement(base_var, m.Var).tolist()
+                for name, m in by_ctrl.items()
+                if name != baseline
+            }
+        return out
+
+    def to_json(self) -> dict[str, Any]:
+        """The ``results.json`` document."""
+        return {
+            "scenarios": {
+                scenario: {name: m.to_dict() for name, m in by_ctrl.items()}
+                for scenario, by_ctrl in self.metrics.items()
+            },
+            "improvement_var_pct": self.improvements(),
+            "paper": PAPER,
+            "config": config_to_dict(self.base),
+            "scenario_friction": {name: {"fv": f, "fc": f} for name, f in SCENARIOS.items()},
+        }
+
+
+def default_base_config() -> RunConfig:
+    """The paper's setup: 2-DOF arm, 2·sin(0.5πt) rad on both joints, 20 s, L = 1 ms."""
+    return config_from_dict({})
+
+
+def scenario_config(base: RunConfig, scenario: str, controller: str) -> RunConfig:
+    """``base`` with the scenario's friction and the named controller (its defaults).
+
+    Args:
+        base: The shared configuration.
+        scenario: ``none``, ``normal`` or ``significant``.
+        controller: A controller name or a label of :data:`VARIANTS`.
+
+    Raises:
+        ConfigError: For an unknown scenario.
+    """
+    controller, extra = VARIANTS.get(controller, (controller, ()))
+    if scenario not in SCENARIOS:
+        raise ConfigError(
+            f"scenario {scenario!r}: expected one of {', '.join(map(repr, SCENARIOS))}"
+        )
+    level = SCENARIOS[scenario]
+    data = config_to_dict(base)
+    if data["controller"]["name"] != controller:
+        data = apply_overrides(data, [f"controller.name={controller}"])
+    data = apply_overrides(
+        data, [f"plant.friction.fv={level}", f"plant.friction.fc={level}", *extra]
+    )
+    return config_from_dict(data)
+
+
+_WORKER_ROBOTS: dict[str, Robot] = {}
+
+
+def _simulate_job(config: RunConfig) -> Result:
+    """Run one configuration in a worker, loading each robot once per process."""
+    key = json.dumps(config_to_dict(config.robot), sort_keys=True)
+    if key not in _WORKER_ROBOTS:
+        _WORKER_ROBOTS[key] = load_robot_from_config(config.robot)
+    return simulate(config, robot=_WORKER_ROBOTS[key])
+
+
+def process_pool(workers: int | None = None) -> ProcessPoolExecutor:
+    """A pool of ``workers`` (default: all cores) spawned processes for simulations."""
+    count = workers or os.cpu_count() or 1
+    return ProcessPoolExecutor(count, mp_context=multiprocessing.get_context("spawn"))
+
+
+def run_configs(
+    configs: dict[Any, RunConfig],
+    executor: Executor | None = None,
+    progress: Callable[[Any, Result], None] | None = None,
+) -> dict[Any, Result]:
+    """Simulate many configurations, in parallel when an executor is given.
+
+    Args:
+        configs: Key → configuration.
+        executor: Where to run them; ``None`` runs them here, one after the other.
+        progress: Called with (key, result) as each run finishes.
+
+    Returns:
+        Key → result, in the order of ``configs``.
+    """
+    results: dict[Any, Result] = {}
+    if executor is None:
+        for key, config in configs.items():
+            results[key] = _simulate_job(config)
+            if progress is not None:
+                progress(key, results[key])
+    else:
+        futures = {executor.submit(_simulate_job, config): key for key, config in configs.items()}
+        for future in as_completed(futures):
+            key = futures[future]
+            results[key] = future.result()
+            if progress is not None:
+                progress(key, results[key])
+    return {key: results[key] for key in configs}
+
+
+def run_reproduction(
+    base: RunConfig | None = None,
+    scenarios: Sequence[str] = tuple(SCENARIOS),
+    controllers: Sequence[str] = CONTROLLER_ORDER,
+    progress: Callable[[str], None] | None = None,
+    executor: Executor | None = None,
+) -> Reproduction:
+    """Simulate every (scenario, controller) pair.
+
+    Args:
+        base: Shared configuration (defaults: the paper's setup).
+        scenarios: Scenario names (``none``, ``normal``, ``significant``).
+        controllers: Controller names; each runs with its own default gains.
+        progress: Called with a one-line message after each run.
+        executor: Runs the simulations in parallel (e.g. :func:`process_pool`).
+
+    Returns:
+        The reproduction.
+    """
+    base = default_base_config() if base is None else base
+    configs = {
+        (scenario, name): scenario_config(base, scenario, name)
+        for scenario in scenarios
+        for name in controllers
+    }
+    done = 0
+
+    def report(key: tuple[str, str], result: Result) -> None:
+        nonlocal done
+        done += 1
+        if progress is not None:
+            rms = compute_metrics(result).RMS
+            progress(
+                f"[{done}/{len(configs)}] {key[0]:<11} {key[1]:<9} "
+                f"RMS = {', '.join(f'{x:.3e}' for x in rms)} rad  ({result.wall_time:.2f} s)"
+            )
+
+    reproduction = Reproduction(base=base)
+    for (scenario, name), result in run_configs(configs, executor, report).items():
+        reproduction.metrics.setdefault(scenario, {})[name] = compute_metrics(result)
+        reproduction.results.setdefault(scenario, {})[name] = result
+    return reproduction
+
+
+def format_table(reproduction: Reproduction) -> str:
+    """Plain-text table of MAV/RMS/Var per joint and the Var improvement vs the paper's."""
+    gains = reproduction.improvements()
+    head = (
+        f"{'scenario':<12}{'ctrl':<10}{'MAV j1':>11}{'MAV j2':>11}{'RMS j1':>11}{'RMS j2':>11}"
+        f"{'Var j1':>11}{'Var j2':>11}   {'ΔVar% j1 (paper)':>18} {'ΔVar% j2 (paper)':>18}"
+    )
+    lines = [
+        "Tracking over the last 3 reference cycles (rad, rad²); ΔVar% = improvement over TDC",
+        head,
+        "-" * len(head),
+    ]
+    for scenario, by_ctrl in reproduction.metrics.items():
+        paper = PAPER["improvement_var_pct"].get(scenario)
+        for name, m in by_ctrl.items():
+            cells = [f"{x:11.3e}" for x in (*m.MAV[:2], *m.RMS[:2], *m.Var[:2])]
+            row = f"{scenario:<12}{name:<10}{''.join(cells)}"
+            if name in gains.get(scenario, {}):
+                ours = gains[scenario][name]
+                ref = paper if (name == "fcc" and paper) else [None, None]
+                parts = []
+                for j in range(min(2, len(ours))):
+                    tail = f"({ref[j]:.3f})" if ref[j] is not None else ""
+                    parts.append(f"{ours[j]:9.3f} {tail:>8}")
+                row += "   " + " ".join(f"{p:>18}" for p in parts)
+            lines.append(row)
+    return "\n".join(lines)
+
+
+def prepare_output(directory: str | os.PathLike[str], force: bool) -> tuple[Path, Path]:
+    """Check ``directory`` may be written and create a staging sibling for atomic output.
+
+    Returns:
+        (target, staging): write into ``staging``, then :func:`commit_output`.
+
+    Raises:
+        OutputExistsError: When ``directory`` exists and is not empty and ``force`` is off.
+    """
+    target = Path(directory)
+    if target.exists() and (not target.is_dir() or any(target.iterdir())) and not force:
+        raise OutputExistsError(
+            f"--out {str(target)!r}: already exists and is not empty; "
+            "choose another directory or pass --force to replace it"
+        )
+    target.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.partial-", dir=target.parent))
+    return target, staging
+
+
+@contextlib.contextmanager
+def staged_output(directory: str | os.PathLike[str], force: bool) -> Iterator[Path]:
+    """Yield a staging directory that replaces ``directory`` only if the block succeeds.
+
+    On any exception (Ctrl-C included) the staging directory is removed and
+    ``directory`` is left as it was.
+
+    Raises:
+        OutputExistsError: As :func:`prepare_output`.
+    """
+    target, staging = prepare_output(directory, force)
+    try:
+        yield staging
+        commit_output(target, staging)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+
+
+def commit_output(target: Path, staging: Path) -> None:
+    """Replace ``target`` by the finished ``staging`` directory."""
+    if target.exists():
+        if target.is_dir():
+            shutil.rmtree(target)
+        else:
+            target.unlink()
+    os.replace(staging, target)
+
+
+def write_animations(
+    reproduction: Reproduction, directory: Path, controller: str = "fcc"
+) -> list[Path]:
+    """One offline HTML animation per scenario (``controller``'s run, desired as ghost)."""
+    from fcc_pin.viz import export_result_html
+
+    paths = []
+    (directory / "animations").mkdir(exist_ok=True)
+    for scenario, by_ctrl in reproduction.results.items():
+        name = controller if controller in by_ctrl else next(iter(by_ctrl))
+        path = directory / "animations" / f"{scenario}_{name}.html"
+        export_result_html(by_ctrl[name], path)
+        paths.append(path)
+    return paths
+
+
+def write_reproduction(reproduction: Reproduction, directory: Path) -> None:
+    """Write ``results.json``, ``table.txt`` and every run's time series + config."""
+    (directory / "results.json").write_text(json.dumps(reproduction.to_json(), indent=2) + "\n")
+    (directory / "table.txt").write_text(format_table(reproduction) + "\n")
+    (directory / "config.json").write_text(
+        json.dumps(config_to_dict(reproduction.base), indent=2) + "\n"
+    )
+    for scenario, by_ctrl in reproduction.results.items():
+        for name, result in by_ctrl.items():
+            run_dir = directory / "runs" / scenario / name
+            run_dir.mkdir(parents=True)
+            result.write_into(run_dir)

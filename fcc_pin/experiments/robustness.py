@@ -1,0 +1,206 @@
+"""Robustness study: FCC's advantage under sensors, richer friction and disturbances.
+
+Every case starts from the paper's ``normal`` scenario (Fv = Fc = 50 on both joints)
+and changes one thing the paper does not test. Each case runs TDC, NTSM and FCC (the
+paper's three) with their default gains; the table reports the error metrics, the
+chattering measure mean|Δu| and whether the torque saturated.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Sequence
+from concurrent.futures import Executor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fcc_pin.config import RunConfig, apply_overrides, config_from_dict, config_to_dict
+from fcc_pin.controllers import CONTROLLERS
+from fcc_pin.experiments.metrics import Metrics, compute_metrics, improvement
+from fcc_pin.experiments.reproduce import default_base_config, run_configs, scenario_config
+from fcc_pin.loop.result import Result
+
+CASES: dict[str, tuple[str, tuple[str, ...]]] = {
+    "paper (normal friction)": ("eq. 41, Fv = Fc = 50, ideal sensing", ()),
+    "position + velocity noise": (
+        "σ_q = 1e-5 rad, σ_q̇ = 1e-3 rad/s",
+        ("sensing.noise.position=1e-5", "sensing.noise.velocity=1e-3"),
+    ),
+    "encoder 2^20, differentiated": (
+        "2^20 counts/rev; q̇ and q̈ by differences of positions",
+        ("sensing.quantization=1048576", "sensing.velocity=backward-difference",
+         "sensing.acceleration=finite-difference"),
+    ),
+    "encoder 2^16, differentiated, 50 Hz filter": (
+        "2^16 counts/rev; differences; 50 Hz low-pass on q̈",
+        ("sensing.quantization=65536", "sensing.velocity=backward-difference",
+         "sensing.acceleration=finite-difference", "sensing.acceleration_filter=50"),
+    ),
+    "one-sample delay": ("measurements one period late", ("sensing.delay=1",)),
+    "Stribeck (Fs = 1.5 Fc), sticking": (
+        "static level 75 N·m, vs = 0.05 rad/s; set-valued integrator",
+        ("plant.friction.fs=75", "plant.integrator=sticking"),
+    ),
+    "LuGre": ("σ0 = 1e5, σ1 = 10, Fs = 1.5 Fc", ("plant.friction.model=lugre",
+                                                "plant.friction.fs=75")),
+    "cogging 10 N·m": ("10·sin(50 q) N·m on both joints",
+                       ("plant.friction.cogging_amplitude=10",)),
+    "step disturbance": ("τ_d = 30 N·m from t = 10 s",
+                         ("plant.disturbance.kind=step", "plant.disturbance.amplitude=30",
+                          "plant.disturbance.start=10")),
+    "sine disturbance": ("τ_d = 30·sin(2π·2 t) N·m",
+                         ("plant.disturbance.kind=sine", "plant.disturbance.amplitude=30",
+                          "plant.disturbance.frequency=2")),
+    "impulse disturbance": ("300 N·m for 10 ms at t = 10 s",
+                            ("plant.disturbance.kind=impulse", "plant.disturbance.amplitude=300",
+                             "plant.disturbance.start=10", "plant.disturbance.width=0.01")),
+    "payload +2 kg at 10 s": ("point mass at the end effector, unknown to the controller",
+                              ("plant.payload.mass=2", "plant.payload.time=10")),
+}  # fmt: skip
+"""Case name → (description, config overrides on top of the ``normal`` scenario)."""
+
+CONTROLLERS_STUDIED: tuple[str, ...] = ("tdc", "ntsm", "fcc")
+
+
+@dataclass
+class Robustness:
+    """Metrics per case and controller.
+
+    Attributes:
+        base: The shared base configuration.
+        metrics: ``metrics[case][controller]``.
+        saturated: ``saturated[case][controller]``: samples with a clipped torque.
+    """
+
+    base: RunConfig
+    metrics: dict[str, dict[str, Metrics]] = field(default_factory=dict)
+    saturated: dict[str, dict[str, int]] = field(default_factory=dict)
+
+    def fcc_gain(self) -> dict[str, list[float]]:
+        """FCC's variance improvement over TDC (%) per case and joint."""
+        return {
+            case: improvement(by["tdc"].Var, by["fcc"].Var).tolist()
+            for case, by in self.metrics.items()
+            if "tdc" in by and "fcc" in by
+        }
+
+    def to_json(self) -> dict[str, Any]:
+        """The ``robustness.json`` document."""
+        return {
+            "cases": {
+                case: {
+                    "description": CASES[case][0],
+                    "overrides": list(CASES[case][1]),
+                    "controllers": {
+                        name: {**m.to_dict(), "saturated_samples": self.saturated[case][name]}
+                        for name, m in by.items()
+                    },
+                }
+                for case, by in self.metrics.items()
+            },
+            "fcc_improvement_var_pct": self.fcc_gain(),
+            "config": config_to_dict(self.base),
+        }
+
+
+def case_config(base: RunConfig, case: str, controller: str) -> RunConfig:
+    """``base`` in the ``normal`` scenario with the case's overrides and ``controller``."""
+    config = scenario_config(base, "normal", controller)
+    return config_from_dict(apply_overrides(config_to_dict(config), CASES[case][1]))
+
+
+def run_robustness(
+    base: RunConfig | None = None,
+    cases: Sequence[str] = tuple(CASES),
+    controllers: Sequence[str] | None = None,
+    executor: Executor | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> Robustness:
+    """Run every (case, controller) pair.
+
+    Args:
+        base: Base configuration (default: the paper's setup).
+        cases: Case names from :data:`CASES`.
+        controllers: Controller names (default: TDC, NTSM and FCC, those registered).
+        executor: Runs simulations in parallel when given.
+        progress: Called with a one-line message after each run.
+    """
+    base = default_base_config() if base is None else base
+    names = [c for c in (controllers or CONTROLLERS_STUDIED) if c in CONTROLLERS]
+    configs = {(case, name): case_config(base, case, name) for case in cases for name in names}
+    done = 0
+
+    def report(key: tuple[str, str], result: Result) -> None:
+        nonlocal done
+        done += 1
+        if progress is not None:
+            rms = ", ".join(f"{x:.2e}" for x in compute_metrics(result).RMS)
+            progress(f"[{done}/{len(configs)}] {key[0]:<44} {key[1]:<5} RMS = {rms} rad")
+
+    study = Robustness(base=base)
+    for (case, name), result in run_configs(configs, executor, report).items():
+        study.metrics.setdefault(case, {})[name] = compute_metrics(result)
+        study.saturated.setdefault(case, {})[name] = int(np.sum(result.saturation_count))
+    return study
+
+
+def format_table(study: Robustness) -> str:
+    """Plain-text table: RMS per joint, mean|Δu|, saturation, FCC's ΔVar% over TDC."""
+    gains = study.fcc_gain()
+    head = (
+        f"{'case':<44}{'ctrl':<6}{'RMS j1':>10}{'RMS j2':>10}{'MAV j1':>10}{'MAV j2':>10}"
+        f"{'mean|Δu|':>10}{'sat':>7}   {'FCC ΔVar% j1/j2':>18}"
+    )
+    lines = ["Robustness (normal friction + one change); errors over the last 3 cycles (rad)",
+             head, "-" * len(head)]  # fmt: skip
+    for case, by in study.metrics.items():
+        for name, m in by.items():
+            row = (
+                f"{case:<44}{name:<6}{m.RMS[0]:10.2e}{m.RMS[1]:10.2e}{m.MAV[0]:10.2e}"
+                f"{m.MAV[1]:10.2e}{np.mean(m.mean_du):10.3f}{study.saturated[case][name]:7d}"
+            )
+            if name == "fcc" and case in gains:
+                row += f"   {gains[case][0]:8.1f} /{gains[case][1]:7.1f}"
+            lines.append(row)
+    return "\n".join(lines)
+
+
+def write_figures(study: Robustness, directory: Path) -> list[Path]:
+    """Bar charts of RMS error and chattering per case and controller (PNG)."""
+    from matplotlib.figure import Figure
+
+    cases = list(study.metrics)
+    names = list(next(iter(study.metrics.values())))
+    x = np.arange(len(cases))
+    width = 0.8 / len(names)
+    paths = []
+    for key, label, fname in (
+        ("RMS", "RMS tracking error, mean of joints (rad)", "robustness_rms.png"),
+        ("mean_du", "chattering mean|u_k − u_{k−1}|, mean of joints (N·m)", "robustness_du.png"),
+    ):
+        fig = Figure(figsize=(11, 5.5), layout="constrained")
+        ax = fig.add_subplot()
+        for i, name in enumerate(names):
+            values = [np.mean(getattr(study.metrics[c][name], key)) for c in cases]
+            ax.bar(x + (i - (len(names) - 1) / 2) * width, values, width, label=name.upper())
+        ax.set_yscale("log")
+        ax.set_xticks(x, cases, rotation=30, ha="right", fontsize=8)
+        ax.set_ylabel(label)
+        ax.set_title("FCC vs TDC/NTSM beyond the paper (normal friction + one change)")
+        ax.legend()
+        ax.grid(True, axis="y", which="both", alpha=0.3)
+        path = directory / fname
+        fig.savefig(path, dpi=110)
+        paths.append(path)
+    return paths
+
+
+def write_robustness(study: Robustness, directory: Path) -> list[Path]:
+    """Write ``robustness.json``, ``table.txt`` and the figures into ``directory``."""
+    (directory / "robustness.json").write_text(json.dumps(study.to_json(), indent=2) + "\n")
+    (directory / "table.txt").write_text(format_table(study) + "\n")
+    figures = write_figures(study, directory)
+    return [directory / "robustness.json", directory / "table.txt", *figures]

@@ -1,0 +1,57 @@
+"""The reproduction report: ``report.md`` and the same content as ``report.html``.
+
+:func:`write_report` turns a :class:`~fcc_pin.experiments.reproduce.Reproduction`, optional
+:class:`~fcc_pin.experiments.studies.Studies` and a :class:`~fcc_pin.model.check.ModelCheckReport`
+into a Markdown report with
+
+- the setup and every choice the paper leaves open (read from the configs);
+- the paper's errata found by the model check;
+- per-scenario metric tables and figures;
+- every number the paper publishes (:data:`fcc_pin.experiments.reproduce.PAPER`) next to ours;
+- the controllers' orderings and whether the paper's claims hold;
+- a discussion in which every sentence is computed from the measured numbers;
+- the studies of what the paper leaves open, with their figures and findings.
+
+The HTML file is rendered from the Markdown by :func:`markdown_to_html` (markdown-it-py).
+
+Modules, each importing only those above it:
+
+========================================= ==================================================
+:mod:`~fcc_pin.report.labels`             controller labels, colours, order; captions
+:mod:`~fcc_pin.report.plotting`           pyplot-free figures, PNG output, decimation
+:mod:`~fcc_pin.report.figures`            the paper's figures and their writers
+:mod:`~fcc_pin.report.format`             numbers, table cells, pipe tables, images
+:mod:`~fcc_pin.report.comparison`         every published number next to ours, orderings
+:mod:`~fcc_pin.report.claims`             the paper's claims checked
+:mod:`~fcc_pin.report.discussion`         sentences computed from the numbers
+:mod:`~fcc_pin.report.setup_section`      section 1: setup and open choices
+:mod:`~fcc_pin.report.sections`           sections 2, 3 and 7: model check, results, studies
+:mod:`~fcc_pin.report.markdown`           the whole document (:func:`render_markdown`)
+:mod:`~fcc_pin.report.html`               Markdown → HTML page
+:mod:`~fcc_pin.report.writer`             :func:`write_report`
+========================================= ==================================================
+"""
+
+from __future__ import annotations
+
+from fcc_pin.report import figures
+from fcc_pin.report.claims import claims_table
+from fcc_pin.report.comparison import PAPER_TRIO, flatten_paper, orderings, paper_comparison
+from fcc_pin.report.discussion import discussion
+from fcc_pin.report.html import html_page, markdown_to_html
+from fcc_pin.report.markdown import render_markdown
+from fcc_pin.report.writer import write_report
+
+__all__ = [
+    "PAPER_TRIO",
+    "claims_table",
+    "discussion",
+    "figures",
+    "flatten_paper",
+    "html_page",
+    "markdown_to_html",
+    "orderings",
+    "paper_comparison",
+    "render_markdown",
+    "write_report",
+]

@@ -1,0 +1,134 @@
+"""Names shown to the reader: controller labels, colours and order, scenario titles, captions.
+
+Shared by the figures and the Markdown report; nothing here draws or imports matplotlib.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+
+__all__ = [
+    "CONTROLLER_STYLES",
+    "FIGURE_KINDS",
+    "KIND_TITLES",
+    "PAPER_FIGURES",
+    "caption_for",
+    "controller_label",
+    "controller_order",
+    "controller_style",
+    "scenario_title",
+]
+
+FIGURE_KINDS: tuple[str, ...] = ("tracking", "error", "control", "metrics", "boxplot")
+"""Per-scenario figures, in the paper's order."""
+
+PAPER_FIGURES: dict[str, dict[str, int]] = {
+    "none": {"tracking": 2, "error": 3, "control": 4, "metrics": 5},
+    "normal": {"tracking": 6, "error": 7, "control": 8, "metrics": 9},
+    "significant": {"tracking": 10, "error": 11, "control": 12, "metrics": 13, "boxplot": 14},
+}
+"""The paper's figure number for (scenario, kind); its only box plot (Fig. 14) is the
+significant-friction one."""
+
+CONTROLLER_STYLES: dict[str, dict[str, object]] = {
+    "tdc": {"label": "TDC", "color": "#1f77b4", "ls": "-"},
+    "ntsm": {"label": "NTSM", "color": "#ff7f0e", "ls": "-"},
+    "fcc": {"label": "FCC", "color": "#d62728", "ls": "-"},
+    "ivf": {"label": "IVF", "color": "#2ca02c", "ls": "-"},
+    "fls": {"label": "FLS", "color": "#9467bd", "ls": "-"},
+    "ctc": {"label": "CTC", "color": "#8c564b", "ls": "-"},
+}
+"""Label, colour and line style of the known controllers; others get a fallback."""
+
+KIND_TITLES: dict[str, str] = {
+    "tracking": "Position tracking",
+    "error": "Tracking error",
+    "control": "Control input",
+    "metrics": "Performance indices over the metrics window",
+    "boxplot": "Error distribution over all samples",
+}
+"""Title of each per-scenario figure kind."""
+
+_FALLBACK_COLORS = ("#e377c2", "#7f7f7f", "#bcbd22", "#17becf", "#aec7e8", "#ffbb78")
+_PREFERRED_ORDER = ("tdc", "ntsm", "fcc", "ivf", "fls", "ctc")
+_SCENARIO_TITLES = {
+    "none": "no friction",
+    "normal": "normal friction (Fv = Fc = 50)",
+    "significant": "significant friction (Fv = Fc = 100)",
+}
+
+
+def controller_order(names: Iterable[str]) -> list[str]:
+    """Controllers in display order: TDC, NTSM, FCC (the paper's), then the others.
+
+    Args:
+        names: Controller names, e.g. the keys of ``reproduction.results[scenario]``;
+            duplicates are dropped.
+
+    Returns:
+        The known controllers in their preferred order, then the others as given.
+    """
+    names = list(dict.fromkeys(names))
+    known = [n for n in _PREFERRED_ORDER if n in names]
+    return known + [n for n in names if n not in known]
+
+
+def controller_label(name: str) -> str:
+    """Display label of a controller (``"fcc"`` → ``"FCC"``)."""
+    return str(CONTROLLER_STYLES.get(name, {}).get("label", name.upper()))
+
+
+def controller_style(name: str, names: Sequence[str]) -> dict[str, object]:
+    """Matplotlib style (``label``, ``color``, ``ls``) of ``name`` among ``names``.
+
+    Args:
+        name: Controller name.
+        names: Every controller of the figure; unknown ones get distinct fallback
+            colours (in their order here) and a dashed line.
+
+    Returns:
+        A fresh dict, safe to modify.
+    """
+    if name in CONTROLLER_STYLES:
+        return dict(CONTROLLER_STYLES[name])
+    unknown = [n for n in names if n not in CONTROLLER_STYLES]
+    index = unknown.index(name) if name in unknown else 0
+    return {
+        "label": name.upper(),
+        "color": _FALLBACK_COLORS[index % len(_FALLBACK_COLORS)],
+        "ls": "--",
+    }
+
+
+def scenario_title(scenario: str) -> str:
+    """Human title of a scenario (``"normal"`` → ``"normal friction (Fv = Fc = 50)"``)."""
+    return _SCENARIO_TITLES.get(scenario, scenario)
+
+
+def caption_for(path: str | os.PathLike[str]) -> str:
+    """Caption of a figure written by :mod:`fcc_pin.report.figures`, from its file name.
+
+    Args:
+        path: A path such as ``figures/normal_error.png``.
+
+    Returns:
+        One sentence; the file's stem when the name is not one of ours.
+    """
+    stem = Path(path).stem
+    if stem == "improvement_vs_paper":
+        return (
+            "FCC's variance improvement over TDC (Remark 4) per scenario and joint, "
+            "ours vs the paper's."
+        )
+    if stem == "rms_vs_friction":
+        return "RMS error over the metrics window vs friction level, per controller and joint."
+    if stem.startswith("study_"):
+        return f"Study {stem[6:]}."
+    scenario, _, kind = stem.rpartition("_")
+    if kind in KIND_TITLES and scenario:
+        number = PAPER_FIGURES.get(scenario, {}).get(kind)
+        ref = f" (cf. the paper's Fig. {number})" if number else ""
+        return f"{KIND_TITLES[kind]}, {scenario_title(scenario)}{ref}."
+    return stem
