@@ -2,8 +2,9 @@
 
 Protocol (the same for every baseline):
 
-* Plant: paper-2dof, 20 s, θ_d = 2 sin(0.5πt) on both joints, semi-implicit Euler,
-  10 sub-steps, L = 1 ms, ideal acceleration sensing, start on the reference.
+* Plant: paper-2dof, 20 s, θ_d = 2 sin(0.5πt) on both joints, the `sticking`
+  integrator (exact set-valued Coulomb friction), 10 sub-steps, L = 1 ms, ideal
+  acceleration sensing (the exact mean over the last period), start on the reference.
 * Scenarios: the paper's three, fv = fc ∈ {0, 50, 100} on both joints.
 * Shared TDE gains fixed at the paper's values for every TDE controller:
   M̄ = 0.15 (and k1 = 10, k2 = 70 where the law has them); only each controller's
@@ -41,7 +42,7 @@ from typing import Any
 import numpy as np
 
 from fcc_pin.config import load_config
-from fcc_pin.controllers import CONTROLLERS, make_controller
+from fcc_pin.controllers import CONTROLLERS
 from fcc_pin.errors import SimulationDivergedError
 from fcc_pin.experiments.metrics import compute_metrics
 from fcc_pin.loop.simulation import simulate
@@ -55,7 +56,7 @@ BASE = [
     "sim.duration=20.0",
     "sim.period=0.001",
     "sim.substeps=10",
-    "plant.integrator=semi-implicit-euler",
+    "plant.integrator=sticking",
     "sensing.acceleration=ideal",
     "initial.mode=reference",
     "metrics.window_periods=3",
@@ -101,11 +102,8 @@ def evaluate(job: tuple[str, dict[str, float]]) -> dict[str, Any]:
         config = load_config(None, overrides)
         if _ROBOT is None:
             _ROBOT = load_robot_from_config(config.robot)
-        controller = make_controller(
-            config.controller, _ROBOT.n_joints, config.sim.period, model=_ROBOT.model.copy()
-        )
-        try:
-            result = simulate(config, robot=_ROBOT, controller=controller)
+        try:  # simulate resolves M̄ = "auto" (0.15 on this arm) and copies the model for ctc
+            result = simulate(config, robot=_ROBOT)
         except SimulationDivergedError as exc:
             rows.append({"friction": f, "diverged": f"t = {exc.time:.3f} s"})
             continue

@@ -15,8 +15,11 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
+from typing import Any
+
 from fcc_pin.config import RunConfig, config_from_dict, config_to_dict, load_config, replace
-from fcc_pin.controllers import CONTROLLERS, Controller, make_controller
+from fcc_pin.controllers import CONTROLLERS, Controller, ControllerConfig
+from fcc_pin.controllers import make_controller as _make_controller
 from fcc_pin.errors import (
     ConfigError,
     FccPinError,
@@ -29,6 +32,39 @@ from fcc_pin.experiments.metrics import Metrics, compute_metrics, improvement
 from fcc_pin.loop.result import Result
 from fcc_pin.loop.simulation import simulate
 from fcc_pin.model.robot import Robot, load_robot, load_robot_from_config
+
+
+def make_controller(
+    config: ControllerConfig | str,
+    n_joints: int,
+    period: float,
+    model: Any = None,
+    **params: Any,
+) -> Controller:
+    """A controller for anyone's loop: ``u = ctrl.step(q, dq, q_des, dq_des, ddq_des)``.
+
+    Args:
+        config: A controller name (``"fcc"``, ``"tdc"``, ``"fls"``, ``"ivf"``, ``"ntsm"``,
+            ``"ctc"``) or its parameter object.
+        n_joints: Number of controlled joints.
+        period: Control period L (s).
+        model: The robot's ``pinocchio.Model`` for the model-based ``ctc``.
+        **params: With a name, the ``controller.*`` keys, e.g. ``mbar=0.15, eta=2000``
+            (scalars apply to every joint, or one value per joint). ``mbar`` must be a
+            number: ``"auto"`` needs a robot (:func:`fcc_pin.model.mbar.default_mbar`).
+
+    Raises:
+        ConfigError: One line naming the key, the value and what was expected.
+    """
+    if isinstance(config, str):
+        config = config_from_dict({"controller": {"name": config, **params}}).controller
+    elif params:
+        raise ConfigError(
+            f"make_controller: keys {', '.join(sorted(params))} given with a config object; "
+            "expected make_controller(name, n_joints, period, **keys) or a config alone"
+        )
+    return _make_controller(config, n_joints, period, model=model)
+
 
 __all__ = [
     "CONTROLLERS",

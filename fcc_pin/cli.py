@@ -24,13 +24,14 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         process_pool,
         run_reproduction,
         staged_output,
-        write_animations,
         write_reproduction,
     )
     from fcc_pin.experiments.studies import run_studies
+    from fcc_pin.experiments.transient import run_transients
     from fcc_pin.model.check import check_model
     from fcc_pin.report import write_report
     from fcc_pin.report.figures import write_all_figures
+    from fcc_pin.viz.export import write_animations
 
     base = load_config(args.config, args.set)
     with staged_output(args.out, args.force) as staging:
@@ -40,6 +41,10 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         with process_pool(args.jobs) as pool:
             reproduction = run_reproduction(base, progress=_progress, executor=pool)
             timings["reproduction (s)"] = time.perf_counter() - started
+            _progress("measuring the transients (TDC, NTSM, FCC from rest and from an offset)")
+            mark = time.perf_counter()
+            transients = run_transients(base, executor=pool, reproduction=reproduction)
+            timings["transients (s)"] = time.perf_counter() - mark
             studies = None
             if not args.no_studies:
                 _progress("measuring what the paper leaves open (η, integrator, q̈ source, start)")
@@ -48,13 +53,24 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
                 timings["studies (s)"] = time.perf_counter() - mark
         mark = time.perf_counter()
         write_reproduction(reproduction, staging)
-        figures = write_all_figures(reproduction, staging / "figures", studies=studies)
+        figures = write_all_figures(
+            reproduction, staging / "figures", studies=studies, transients=transients
+        )
+        (staging / "transients.json").write_text(json.dumps(transients.to_json(), indent=2) + "\n")
         if studies is not None:
             (staging / "studies.json").write_text(json.dumps(studies.to_json(), indent=2) + "\n")
         write_animations(reproduction, staging)
         timings["figures and animations (s)"] = time.perf_counter() - mark
         timings["total (s)"] = time.perf_counter() - started
-        write_report(reproduction, studies, check_model(), staging, figures, timings=timings)
+        write_report(
+            reproduction,
+            studies,
+            check_model(),
+            staging,
+            figures,
+            timings=timings,
+            transients=transients,
+        )
         _progress(f"wrote {len(figures)} figures, report.md/html, one HTML animation per scenario")
     print(format_table(reproduction))
     print(
@@ -124,6 +140,7 @@ def _view_live(result: object, time_scale: float) -> None:
 def _cmd_robustness(args: argparse.Namespace) -> int:
     from fcc_pin.experiments.reproduce import process_pool, staged_output
     from fcc_pin.experiments.robustness import format_table, run_robustness, write_robustness
+    from fcc_pin.report.robustness_figures import write_robustness_figures
 
     base = load_config(args.config, args.set)
     with staged_output(args.out, args.force) as staging:
@@ -132,6 +149,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
         with process_pool(args.jobs) as pool:
             study = run_robustness(base, executor=pool, progress=_progress)
         write_robustness(study, staging)
+        write_robustness_figures(study, staging)
     print(format_table(study))
     print(f"\nwrote {args.out}/robustness.json, table.txt and figures in "
           f"{time.perf_counter() - started:.1f} s")  # fmt: skip

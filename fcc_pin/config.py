@@ -48,7 +48,12 @@ class RobotConfig:
         package_dirs: Directories searched for ``package://`` mesh URIs.
         locked_joints: Joint names held fixed at ``locked_positions`` (e.g. grippers).
         locked_positions: Positions (rad or m) of the locked joints; empty means zero.
-        end_effector: Frame whose trail is drawn; empty picks the last frame.
+        end_effector: Frame whose trail is drawn; empty picks the last frame moved by the
+            last controlled joint.
+        tip: The last joint (or a link/frame it moves) of the chain to control, for a
+            robot with several chains (baxter: ``"left_w2"``) or a floating base holding
+            an arm; everything off the root → tip chain is locked at home and a floating
+            base welded there. Empty: a single arm is found automatically.
     """
 
     name: str = "paper-2dof"
@@ -57,6 +62,7 @@ class RobotConfig:
     locked_joints: tuple[str, ...] = ()
     locked_positions: tuple[float, ...] = ()
     end_effector: str = ""
+    tip: str = ""
 
 
 @dataclass
@@ -181,6 +187,10 @@ class PlantConfig:
         external_torque: Constant external joint torque τ_d per joint (N·m), eq. 1.
         disturbance: Time-varying external torque.
         payload: Payload change during the run.
+        engine: Physics engine of the plant: ``"pinocchio"`` (default, every option
+            above) or ``"mujoco"`` (the same URDF in MuJoCo, extra ``mujoco``: viscous
+            friction as joint damping, Coulomb friction as its soft ``frictionloss``;
+            see ``docs/streaming-and-mujoco.md``).
     """
 
     friction: FrictionConfig = field(default_factory=FrictionConfig)
@@ -188,6 +198,7 @@ class PlantConfig:
     external_torque: Vector = 0.0
     disturbance: DisturbanceConfig = field(default_factory=DisturbanceConfig)
     payload: PayloadConfig = field(default_factory=PayloadConfig)
+    engine: Literal["pinocchio", "mujoco"] = "pinocchio"
 
 
 @dataclass
@@ -201,6 +212,10 @@ class SimConfig:
         seed: Seed of every random element of the run.
         max_velocity: A joint speed above this (rad/s) counts as a runaway and stops
             the run with an error.
+        log_every: Keep every this-many samples in the result's time series, or
+            ``"auto"``: every sample while the logs stay under 256 MiB, else the
+            smallest decimation that fits. Metrics always use every sample of their
+            window, which is kept in full.
     """
 
     period: float = field(default=1e-3, metadata=gt0("s"))
@@ -208,6 +223,7 @@ class SimConfig:
     duration: float = field(default=20.0, metadata=gt0("s"))
     seed: int = 0
     max_velocity: float = field(default=1e3, metadata=gt0("rad/s"))
+    log_every: int | Literal["auto"] = field(default="auto", metadata={"ge": 1, "doc": "samples"})
 
 
 @dataclass

@@ -1,6 +1,7 @@
 """Controllers: fuzzy basis, FCC ≡ TDC at η = 0, adaptation, TDE error bound."""
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -116,3 +117,59 @@ def test_tdc_error_is_bounded_by_the_tde_error_through_eq_15(paper_robot):
     peak = np.abs(e[window]).max(axis=0)
     assert np.all(peak <= 1.05 * bound)  # 5 %: the sampled δ vs the continuous one
     assert np.all(peak >= 0.05 * bound)  # and the bound is informative, not vacuous
+
+
+BOUNDED = ("controller.leakage=20", "controller.theta_max=3")
+
+
+@pytest.fixture(scope="module", params=[(), BOUNDED], ids=["eq26", "leakage-and-projection"])
+def fcc_run(request, paper_robot):
+    config = load_config(None, ["sim.duration=0.5", "plant.friction.fv=50",
+                                "plant.friction.fc=50", *request.param])  # fmt: skip
+    return simulate(config, robot=paper_robot)
+
+
+def test_fcc_run_follows_eqs_16_to_26_recomputed_from_the_logs(fcc_run):
+    # s = ė + k1·e, ψ(s) of five Gaussian sets at s_max·{−1, −½, 0, ½, 1} with widths
+    # s_max/2, f = θᵀψ(s), θ_{k+1} = θ_k + L·η·s_k·ψ(s_k) from θ(0) = 0 (with leakage σ:
+    # (1 − L·σ)·θ_k + …, then clipped to ±theta_max), and
+    # u_k = u_{k−1} − M̄·(q̇_k − q̇_{k−1})/L + M̄·(q̈_d + K_D·ė + K_P·e + f), recomputed
+    # with numpy from the logged states. Round-off: the θ recursion sums ≤ 500 terms of
+    # size L·η·|s| ≤ 2·|s|; a few ulps of each, relative 1e-12 is ample.
+    r = fcc_run
+    c = r.config.controller
+    L, mbar, k1, kd, kp = r.config.sim.period, 0.15, 10.0, 80.0, 700.0
+    e, de = r.q_des - r.q, r.dq_des - r.dq
+    s = de + k1 * e
+    np.testing.assert_allclose(r.traces["s"], s, rtol=1e-12, atol=1e-15)
+    centres = c.s_max * np.array([-1.0, -0.5, 0.0, 0.5, 1.0])
+    widths = np.full(5, c.s_max / 2)
+    bound = np.inf if c.theta_max is None else c.theta_max
+    theta = np.zeros((2, 5))
+    f = np.empty_like(s)
+    clipped = 0
+    for k in range(s.shape[0]):
+        for i in range(2):
+            psi = basis(s[k, i], centres, widths)
+            f[k, i] = theta[i] @ psi
+            theta[i] = (1.0 - L * c.leakage) * theta[i] + L * c.eta * s[k, i] * psi
+            clipped += np.sum(np.abs(theta[i]) > bound)
+            theta[i] = np.clip(theta[i], -bound, bound)
+    np.testing.assert_allclose(r.traces["f"], f, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(r.controller_state["theta"], theta, rtol=1e-10, atol=1e-12)
+    acc = np.vstack([np.zeros((1, 2)), np.diff(r.dq, axis=0) / L])
+    u_prev = np.vstack([np.zeros((1, 2)), r.u[:-1]])
+    expected = u_prev - mbar * acc + mbar * (r.ddq_des + kd * de + kp * e + f)
+    np.testing.assert_allclose(r.u_cmd, expected, rtol=1e-9, atol=1e-9)
+    assert np.abs(f).max() > 1.0  # the fuzzy term is really in play
+    assert (clipped > 0) == (c.theta_max is not None)  # and so is the projection
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(-10.0, 10.0), st.integers(1, 9), st.floats(0.01, 5.0), st.floats(0.2, 3.0))
+def test_compiled_fuzzy_basis_equals_eq_22(s, n_sets, s_max, width):
+    p = uniform_partition(1, n_sets, s_max, width)
+    out = np.empty(n_sets)
+    basis_into(s, p.centres[0], p.widths[0], out)
+    np.testing.assert_allclose(out, basis(s, p.centres[0], p.widths[0]), rtol=1e-12,
+                               atol=1e-300)  # fmt: skip

@@ -68,3 +68,15 @@ def test_sticking_fcc_converges_at_first_order_in_the_substep():
     ratio = (v10 - v100) / (v20 - v100)
     assert np.all((ratio > 1.5) & (ratio < 3.5)), ratio
     assert np.all(np.abs(v10 / v100 - 1.0) < 0.10)
+
+
+def test_lugre_friction_gives_one_answer_under_sticking_and_semi_implicit_euler():
+    # LuGre is single-valued, so `sticking` integrates it as a velocity-implicit step with
+    # the bristle torque explicit; both schemes are first order, so at h = L/100 they must
+    # agree to well under 1 % (measured: 4 significant digits).
+    values = []
+    for integrator in ("sticking", "semi-implicit-euler"):
+        cfg = replace(config("tdc", "normal", integrator, 100),
+                      **{"plant.friction.model": "lugre"})  # fmt: skip
+        values.append(np.asarray(compute_metrics(simulate(cfg)).Var))
+    np.testing.assert_allclose(values[0], values[1], rtol=0.01)

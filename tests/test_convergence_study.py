@@ -20,7 +20,6 @@ from fcc_pin.experiments.studies import (
     Study,
     convergence,
     run_studies,
-    study_figure,
 )
 from fcc_pin.experiments.studies.common import base_dict
 from fcc_pin.experiments.studies.convergence import (
@@ -147,6 +146,7 @@ def test_findings_state_the_checks(study: Study) -> None:
 
 def test_figure_and_json(study: Study, tmp_path: Path) -> None:
     from fcc_pin.report.figures import save_figure
+    from fcc_pin.report.study_figures import study_figure
 
     fig = study_figure(study)
     assert fig is not None

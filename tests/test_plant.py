@@ -1,6 +1,7 @@
 """Plant physics: forward dynamics vs the closed form, energy, integrators, sticking."""
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from fcc_pin.model.closed_form import coriolis_vector, gravity_corrected, mass_matrix
@@ -66,18 +67,40 @@ def test_semi_implicit_energy_error_shrinks_linearly_with_step(paper_robot):
 
 @pytest.mark.parametrize("integrator", INTEGRATORS)
 def test_friction_never_adds_energy(paper_robot, integrator):
-    # With zero motor torque the only non-conservative force is friction, whose power
-    # −F(q̇)·q̇ ≤ 0; allow the integrator's own O(h) energy oscillation (see above).
-    plant = make_plant(paper_robot, integrator, fv=5.0, fc=5.0)
+    # With zero motor torque, friction's power −F(q̇)·q̇ ≤ 0. Compare each period with a
+    # frictionless twin advanced from the same state: their energy changes differ by the
+    # friction work −∫F·q̇ dt ≤ 0 plus what the discrete step adds at second order. Per
+    # sub-step h (velocity change −h·M⁻¹F, position change −h²·M⁻¹F) that is at most
+    # h²·(½|F|²/λ_min(M) + |q̈|·|F| + |G|·|F|/λ_min(M)), with |F| ≤ |Fv·q̇| + Fc per joint
+    # at the period's start, q̈ the frictionless acceleration and G the gravity torque;
+    # n sub-steps per period. (Measured: the excess stays ≤ 4 % of this bound.)
+    fv = fc = 5.0
+    plant = make_plant(paper_robot, integrator, fv=fv, fc=fc)
+    twin = make_plant(paper_robot, integrator)
     plant.reset(np.array([0.3, -0.5]), np.array([2.0, 3.0]))
-    previous = total_energy(plant)
-    start = previous
+    start = total_energy(plant)
+    h, n = plant.h, plant.substeps
+    zero = np.zeros(2)
+    losses = []
     for _ in range(3000):
-        plant.advance(np.zeros(2))
-        energy = total_energy(plant)
-        assert energy <= previous + 2e-3 * (abs(start) + 1.0)
-        previous = energy
-    assert previous < start - 1.0  # and it really dissipates
+        q, dq = plant.q.copy(), plant.dq.copy()
+        before = total_energy(plant)
+        twin.reset(q, dq)
+        acc = np.linalg.norm(twin.forward_dynamics(zero))
+        twin.advance(zero)
+        gain_twin = total_energy(twin) - before
+        force = np.linalg.norm(np.abs(fv * dq) + fc)
+        gravity = np.linalg.norm(pin.computeGeneralizedGravity(twin.model, twin.data, q))
+        lam = np.linalg.eigvalsh(paper_robot.mass_matrix(q))[0]
+        slack = n * h**2 * (0.5 * force**2 / lam + acc * force + gravity * force / lam)
+        plant.advance(zero)
+        gain = total_energy(plant) - before
+        assert gain <= gain_twin + slack
+        losses.append(-gain)
+    # And it really dissipates: every period loses energy here (measured ≥ 4.6e-6 J), in
+    # total more than 1 J.
+    assert min(losses) > 0.0
+    assert total_energy(plant) < start - 1.0
 
 
 def test_integrators_agree_without_friction(paper_robot):

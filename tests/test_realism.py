@@ -151,6 +151,7 @@ def test_payload_change_acts_on_the_plant_only(paper_robot):
     loaded = run("plant.payload.mass=2", "plant.payload.time=2", duration=4.0, robot=paper_robot)
     assert paper_robot.model.inertias[2].mass == before  # the shared model is untouched
     np.testing.assert_array_equal(loaded.q[:2001], clean.q[:2001])  # identical until t = 2 s
+    assert np.all(loaded.q[2001] != clean.q[2001])  # attached for the period from t = 2 s
     # holding 2 kg more at ≈ 1.2 m needs ≈ 2·9.81·1.2 ≈ 24 N·m more on joint 1 at times
     assert np.abs(loaded.u[2500:] - clean.u[2500:]).max() > 10.0
 

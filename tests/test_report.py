@@ -17,9 +17,12 @@ from fcc_pin.controllers import CONTROLLERS
 from fcc_pin.errors import FccPinError
 from fcc_pin.experiments.reproduce import PAPER, Reproduction, run_reproduction
 from fcc_pin.experiments.studies import STUDY_KEYS, InlineExecutor, run_studies
+from fcc_pin.experiments.transient import run_transients
 from fcc_pin.model.check import check_model
+from fcc_pin.model.robot import load_robot_from_config
 from fcc_pin.report import (
     claims_table,
+    criteria_table,
     flatten_paper,
     html_page,
     markdown_to_html,
@@ -60,11 +63,15 @@ def written(tmp_path_factory: pytest.TempPathFactory) -> dict:
     out = tmp_path_factory.mktemp("report")
     rep = _quick_reproduction()
     studies = run_studies(rep.base, quick=True)  # default: 2-process spawn pool
-    figures = write_all_figures(rep, out / "figures", studies=studies)
-    md, html_path = write_report(rep, studies, check_model(n_states=50), out, figures)
+    transients = run_transients(rep.base, reproduction=rep)
+    figures = write_all_figures(rep, out / "figures", studies=studies, transients=transients)
+    md, html_path = write_report(
+        rep, studies, check_model(n_states=50), out, figures, transients=transients
+    )
     return {
         "rep": rep,
         "studies": studies,
+        "transients": transients,
         "figures": figures,
         "out": out,
         "md": md.read_text(encoding="utf-8"),
@@ -85,6 +92,8 @@ def test_every_figure_is_a_readable_png(written: dict) -> None:
     expected = {f"{s}_{k}.png" for s in rep.results for k in FIGURE_KINDS}
     expected |= {"improvement_vs_paper.png", "rms_vs_friction.png"}
     expected |= {f"study_{k}.png" for k in STUDY_KEYS}
+    expected |= {"transient_reference.png", "transient_rest.png", "transient_offset.png"}
+    expected |= {"convergence.png", "tde_error.png"}
     assert expected <= names
     for path in figures:
         assert path.is_file()
@@ -150,7 +159,8 @@ def test_discussion_agrees_with_the_metrics(written: dict) -> None:
         worst = max(by, key=lambda n: np.mean(by[n].RMS))
         assert m.group(1) == controller_label(best) and m.group(3) == controller_label(worst)
         assert float(m.group(2)) == pytest.approx(np.mean(by[best].RMS), rel=1e-3)
-        row = next(line for line in md.splitlines() if line.startswith(f"| `{scenario}` | "))
+        ordering = md.split("### 6.1 Ordering per scenario")[1].splitlines()
+        row = next(line for line in ordering if line.startswith(f"| `{scenario}` | "))
         assert " < ".join(controller_label(n) for n in orderings(by, "RMS")) in row
     gains = rep.improvements()
     for j in range(2):
@@ -162,7 +172,7 @@ def test_discussion_agrees_with_the_metrics(written: dict) -> None:
 
 def test_claims_are_computed_from_the_data(written: dict) -> None:
     rep = written["rep"]
-    claims = {c["claim"]: c for c in claims_table(rep)}
+    claims = {c["claim"]: c for c in claims_table(rep, written["transients"])}
     none = rep.metrics["none"]
     smaller = all(
         np.all(np.array(getattr(none["fcc"], f)) < np.array(getattr(none["tdc"], f)))
@@ -174,21 +184,58 @@ def test_claims_are_computed_from_the_data(written: dict) -> None:
     gains = rep.improvements()
     for j in range(2):
         seq = [gains[s]["fcc"][j] for s in ("none", "normal", "significant")]
-        claim = claims[f"FCC's improvement over TDC grows with friction, joint {j + 1}"]
+        claim = claims[f"FCC's variance improvement over TDC grows with friction, joint {j + 1}"]
         assert claim["holds"] is bool(seq[0] < seq[1] < seq[2])
-    ordering = claims["Under friction the ordering is FCC < NTSM < TDC (smaller error first)"]
-    if "ntsm" not in rep.metrics["normal"]:
-        assert ordering["holds"] is None
-    else:
-        expect = all(
-            [n for n in orderings(rep.metrics[s], f) if n in ("tdc", "ntsm", "fcc")]
-            == ["fcc", "ntsm", "tdc"]
-            for s in ("normal", "significant") for f in ("RMS", "Var")
-        )  # fmt: skip
-        assert ordering["holds"] is expect
-    holds = sum(1 for c in claims.values() if c["holds"])
-    tested = sum(1 for c in claims.values() if c["holds"] is not None)
-    assert f"- {holds}/{tested} testable claims of the paper hold" in written["md"]
+    for s in ("normal", "significant"):
+        by = rep.metrics[s]
+        row = next(c for k, c in claims.items() if k.startswith(f"`{s}`: FCC is the best"))
+        if "ntsm" not in by:
+            assert row["holds"] is None
+            continue
+        trio = np.stack([[getattr(by[n], f) for f in ("MAV", "RMS", "Var")]
+                         for n in ("tdc", "ntsm", "fcc")])  # fmt: skip
+        assert row["holds"] is bool(np.all(trio[2] <= trio.min(axis=0)))
+    worst = claims["`significant`: TDC is the worst of TDC, NTSM, FCC (mean MAV, RMS and Var)"]
+    sig = rep.metrics["significant"]
+    trio = [n for n in ("tdc", "ntsm", "fcc") if n in sig]
+    expect = all(
+        np.mean(getattr(sig["tdc"], f)) >= max(np.mean(getattr(sig[n], f)) for n in trio)
+        for f in ("MAV", "RMS", "Var")
+    )
+    assert worst["holds"] is expect
+    if "ntsm" in rep.metrics["normal"]:
+        n_by = rep.metrics["normal"]
+        beats = all(np.all(np.array(getattr(n_by["fcc"], f)) < np.array(getattr(n_by["ntsm"], f)))
+                    for f in ("MAV", "RMS", "Var"))  # fmt: skip
+        key = "`normal`: FCC tracks better than NTSM (MAV, RMS and Var on every joint)"
+        assert claims[key]["holds"] is beats
+    peak = np.abs(rep.results["none"]["fcc"].q_des - rep.results["none"]["fcc"].q).max(axis=0)
+    ratio = peak / np.array([0.01, 0.005])
+    row = next(c for k, c in claims.items() if k.startswith("Without friction FCC's maximum"))
+    assert row["holds"] is bool(np.all((ratio >= 0.5) & (ratio <= 2.0)))
+    assert all(c["quote"] and c["where"] for c in claims.values())
+
+
+def test_summary_counts_only_the_papers_claims(written: dict) -> None:
+    rep, md = written["rep"], written["md"]
+    claims = claims_table(rep, written["transients"])
+    criteria = criteria_table(rep)
+    holds = sum(1 for c in claims if c["holds"])
+    tested = sum(1 for c in claims if c["holds"] is not None)
+    assert f"- {holds}/{tested} testable claims of the paper hold" in md
+    ours = [c for c in criteria if c["holds"] is not None]
+    assert f"- {sum(1 for c in ours if c['holds'])}/{len(ours)} of our own reproduction" in md
+    # our criteria never appear among the paper's claims, and vice versa
+    for c in claims:
+        text = c["claim"] + c["measured"]
+        assert "FCC-TUNED" not in text and "fcc-tuned" not in text and "±" not in text
+        assert not any(f" {x} " in f" {text} " for x in ("IVF", "FLS", "CTC"))
+    paper_part = md.split("### 6.2 The paper's claims")[1].split("### 6.3")[0]
+    ours_part = md.split("### 6.3 Our reproduction criteria")[1].split("## 7.")[0]
+    assert "percentage points" not in paper_part and "percentage points" in ours_part
+    assert "(`fcc-tuned`)" not in paper_part
+    if "fcc-tuned" in rep.metrics["normal"]:
+        assert "(`fcc-tuned`)" in ours_part
 
 
 def test_study_checks_match_their_rows(written: dict) -> None:
@@ -285,9 +332,216 @@ def test_decimation_keeps_the_envelope() -> None:
 def test_studies_run_inline_and_scenario_figures_for_any_controllers(tmp_path: Path) -> None:
     base = load_config(None, ["sim.duration=0.5", "metrics.window_periods=0.1"])
     studies = run_studies(base, executor=InlineExecutor(), studies=["acceleration"], quick=False)
-    assert list(studies.studies) == ["acceleration"] and studies.n_runs == 12
+    values = studies.studies["acceleration"].data["values"]
+    # 3 scenarios × (TDC, FCC) × each acceleration source
+    assert list(studies.studies) == ["acceleration"] and studies.n_runs == 6 * len(values) >= 12
     assert studies.to_json()["studies"]["acceleration"]["rows"]
     rep = run_reproduction(base, scenarios=("significant",), controllers=("fcc",))
     paths = write_scenario_figures(rep, "significant", tmp_path)
     assert [p.name for p in paths] == [f"significant_{k}.png" for k in FIGURE_KINDS]
     assert dataclasses.is_dataclass(studies.studies["acceleration"])
+
+
+# ---------------------------------------------------------------- issue 13: every claim measured
+
+
+def _claim(rows: list[dict], prefix: str) -> dict:
+    return next(c for c in rows if c["claim"].startswith(prefix))
+
+
+def _tukey(x: np.ndarray) -> tuple[float, float, int, float]:
+    """IQR, whisker range, outliers and quartile skewness by sorting (no percentile call)."""
+    v = np.sort(x)
+    pos = lambda p: (v.size - 1) * p  # noqa: E731 - linear interpolation as numpy's default
+
+    def q(p: float) -> float:
+        lo = int(np.floor(pos(p)))
+        hi = min(lo + 1, v.size - 1)
+        return float(v[lo] + (v[hi] - v[lo]) * (pos(p) - lo))
+
+    q1, q2, q3 = q(0.25), q(0.5), q(0.75)
+    iqr = q3 - q1
+    inside = [y for y in v if q1 - 1.5 * iqr <= y <= q3 + 1.5 * iqr]
+    return iqr, inside[-1] - inside[0], v.size - len(inside), (q3 + q1 - 2 * q2) / iqr
+
+
+def test_boxplot_claims_recomputed(written: dict) -> None:
+    results = written["rep"].results["significant"]
+    if "ntsm" not in results:
+        pytest.skip("NTSM not available")
+    rows = claims_table(written["rep"], written["transients"])
+    st = {n: [_tukey(results[n].error[:, j]) for j in range(2)] for n in ("tdc", "ntsm", "fcc")}
+    spread = {n: np.mean([b[1] for b in v]) for n, v in st.items()}
+    iqr = {n: np.mean([b[0] for b in v]) for n, v in st.items()}
+    skew = {n: np.mean([abs(b[3]) for b in v]) for n, v in st.items()}
+    out = {n: [b[2] for b in v] for n, v in st.items()}
+    assert _claim(rows, "Fig. 14: TDC's distribution is the widest")["holds"] is (
+        max(spread, key=spread.get) == "tdc")  # fmt: skip
+    assert _claim(rows, "Fig. 14: TDC's errors have no outliers")["holds"] is (out["tdc"] == [0, 0])
+    assert _claim(rows, "Fig. 14: NTSM's box and whiskers")["holds"] is all(
+        st["ntsm"][j][0] < st["tdc"][j][0] and st["ntsm"][j][1] < st["tdc"][j][1]
+        for j in range(2))  # fmt: skip
+    assert _claim(rows, "Fig. 14: NTSM has outliers on joint 2 only")["holds"] is (
+        out["ntsm"][0] == 0 and out["ntsm"][1] > 0)  # fmt: skip
+    assert _claim(rows, "Fig. 14: FCC's box is the lowest")["holds"] is (
+        min(iqr, key=iqr.get) == "fcc" and min(spread, key=spread.get) == "fcc")  # fmt: skip
+    assert _claim(rows, "Fig. 14: FCC's errors have no outliers")["holds"] is (out["fcc"] == [0, 0])
+    assert _claim(rows, "Fig. 14: FCC's errors are the most evenly")["holds"] is (
+        min(skew, key=skew.get) == "fcc")  # fmt: skip
+
+
+def _tde_identity(result) -> np.ndarray:  # noqa: ANN001
+    """δ_k = γ_k − a_k (eq. 14) from the logged references, errors and f (TDC gains)."""
+    cfg = result.config.controller
+    k1, k2 = np.asarray(cfg.k1, dtype=float), np.asarray(cfg.k2, dtype=float)
+    e, de = result.q_des - result.q, result.dq_des - result.dq
+    gamma = result.ddq_des + (k1 + k2) * de + k1 * k2 * e + result.traces.get("f", 0.0)
+    accel = np.diff(result.dq, axis=0) / result.config.sim.period
+    return (gamma[:-1] - accel)[1:]
+
+
+def test_tde_error_claim_recomputed(written: dict) -> None:
+    from fcc_pin.experiments.metrics import window_slice
+    from fcc_pin.experiments.tde_error import tde_error
+
+    rep = written["rep"]
+    verdict = True
+    for by in rep.results.values():
+        for name in ("tdc", "fcc"):
+            r = by[name]
+            assert np.max(np.abs(r.saturation_count)) == 0
+            # the post-processed δ (change of u − M̄a) equals γ − a of eq. 14 to round-off
+            delta = tde_error(r).delta[1:]
+            np.testing.assert_allclose(delta, _tde_identity(r), atol=1e-9 * np.abs(delta).max())
+        w = window_slice(by["fcc"])
+        start = w.start
+        res_fcc = _tde_identity(by["fcc"]) - by["fcc"].traces["f"][1:-1]
+        rms_fcc = np.sqrt(np.mean(res_fcc[start - 1 :] ** 2, axis=0))
+        rms_tdc = np.sqrt(np.mean(_tde_identity(by["tdc"])[start - 1 :] ** 2, axis=0))
+        verdict &= bool(np.all(rms_fcc < rms_tdc))
+    assert _claim(claims_table(rep), "FCC suppresses the TDE error")["holds"] is verdict
+    assert "### The TDE error δ (eq. 14)" in written["md"]
+
+
+def test_input_claims_recomputed(written: dict) -> None:
+    import pinocchio as pin
+
+    rep = written["rep"]
+    rows = claims_table(rep)
+    model = load_robot_from_config(rep.base.robot).model
+    data = model.createData()
+
+    def ratios(r) -> tuple[np.ndarray, np.ndarray]:  # noqa: ANN001
+        w = slice(r.t.shape[0] - int(round(0.5 * 4.0 / r.config.sim.period)), None)
+        fv = float(np.ravel(r.config.plant.friction.fv)[0])
+        fc = float(np.ravel(r.config.plant.friction.fc)[0])
+        states = zip(r.q_des, r.dq_des, r.ddq_des, strict=True)
+        ideal = np.array(
+            [pin.rnea(model, data, q, v, a) + fv * v + fc * np.sign(v) for q, v, a in states]
+        )[w]
+        tv = np.abs(np.diff(r.u[w], axis=0)).sum(0) / np.abs(np.diff(ideal, axis=0)).sum(0)
+        return tv, np.abs(r.u[w]).max(0) / np.abs(ideal).max(0)
+
+    trio = ("tdc", "ntsm", "fcc")
+    cases = (("`none`: FCC's control inputs", "none", ("fcc",), False),
+             ("`none`: NTSM avoids", "none", ("ntsm",), False),
+             ("`normal`: FCC's input is smooth", "normal", ("fcc",), True),
+             ("`significant`: all three inputs", "significant", trio, True))  # fmt: skip
+    for prefix, scenario, names, bounded in cases:
+        if not all(n in rep.results[scenario] for n in names):
+            continue
+        ok = True
+        for n in names:
+            tv, peak = ratios(rep.results[scenario][n])
+            ok &= bool(np.all(tv <= 2.0)) and (not bounded or bool(np.all(peak <= 1.1)))
+        assert _claim(rows, prefix)["holds"] is ok, prefix
+
+
+def _times_by_loop(e: np.ndarray, t: np.ndarray, p: int) -> tuple:
+    """Peak, settling and convergence times of one joint by explicit loops (independent)."""
+    n = e.shape[0]
+    peak = max(abs(x) for x in e[:p])
+    last = n - p
+    settling = 0.0
+    for k in range(n - 1, -1, -1):
+        if abs(e[k]) > 0.01:
+            settling = np.inf if k >= last else t[k] + (t[1] - t[0])
+            break
+    dev = [abs(e[k] - e[last + (k % p)]) for k in range(last)]  # last % p == 0 here
+    limit = 0.02 * max(dev)
+    conv = 0.0
+    for k in range(last - 1, -1, -1):
+        if dev[k] > limit:
+            conv = np.inf if k >= last - 1 else t[k] + (t[1] - t[0])
+            break
+    return peak, settling, conv
+
+
+@pytest.fixture(scope="module")
+def transients8() -> object:
+    base = load_config(None, ["sim.duration=8", "metrics.window_periods=1"])
+    return run_transients(base, scenarios=("significant",))
+
+
+def test_transient_metrics_and_claims_recomputed(transients8) -> None:  # noqa: ANN001
+    tr = transients8
+    rep = Reproduction(base=tr.base)
+    times = {}
+    for key, r in tr.results.items():
+        p = int(round(4.0 / r.config.sim.period))
+        m = tr.metrics[key]
+        for j in range(2):
+            peak, settling, conv = _times_by_loop(r.error[:, j], r.t, p)
+            assert m.peak_first_cycle[j] == pytest.approx(peak)
+            assert m.settling_time[j] == pytest.approx(settling)
+            assert m.convergence_time[j] == pytest.approx(conv)
+            times[key + (j,)] = (peak, settling, conv)
+        rms = [np.sqrt(np.mean(r.error[c * p : (c + 1) * p] ** 2, axis=0)) for c in range(2)]
+        np.testing.assert_allclose(m.cycle_rms, rms)
+    rest = tr.results[("rest", "significant", "fcc")]
+    assert rest.dq[0] == pytest.approx([0.0, 0.0]) and rest.q[0] == pytest.approx(rest.q_des[0])
+    off = tr.results[("offset", "significant", "tdc")]
+    assert off.q[0] - off.q_des[0] == pytest.approx([0.1, 0.1])
+    rows = claims_table(rep, tr)
+    trio = ("tdc", "ntsm", "fcc")
+    best = all(
+        times[("rest", "significant", "fcc", j)][0] <= times[("rest", "significant", n, j)][0]
+        and all(times[(st, "significant", "fcc", j)][1] <= times[(st, "significant", n, j)][1]
+                for st in ("rest", "offset"))
+        for n in trio for j in range(2)
+    )  # fmt: skip
+    assert _claim(rows, "`significant`: FCC has the best transient")["holds"] is best
+    for start in ("reference", "rest", "offset"):
+        faster = all(times[(start, "significant", "fcc", j)][2]
+                     < times[(start, "significant", "tdc", j)][2] for j in range(2))  # fmt: skip
+        assert _claim(rows, f"Start `{start}`: FCC converges faster")["holds"] is faster
+
+
+def test_var_definition_both_readings(written: dict) -> None:
+    md, rep = written["md"], written["rep"]
+    section = md.split('### What "Var" means')[1].split("## 5.")[0]
+    by = rep.metrics["normal"]
+    for j in range(2):
+        as_var = (by["tdc"].Var[j] - by["fcc"].Var[j]) / by["tdc"].Var[j] * 100
+        as_std = (np.sqrt(by["tdc"].Var[j]) - np.sqrt(by["fcc"].Var[j])) / np.sqrt(by["tdc"].Var[j])
+        assert (
+            f"| `normal` | {j + 1} | {PAPER['improvement_var_pct']['normal'][j]:.3f} | "
+            f"{as_var:.3f} | {100 * as_std:.3f} |" in section
+        )
+    assert "standard deviation" in section and "variance" in section
+    bound = 1.875e-5 * np.sqrt(20_000 - 1)
+    assert f"{bound:.3e}" in section  # Samuelson's bound on the std-dev reading
+    assert f"{0.01 / np.sqrt(1.875e-5):.2f} σ" in section
+
+
+def test_setup_and_wording_say_what_the_paper_says(written: dict) -> None:
+    md = written["md"]
+    assert "shapes not stated" not in md
+    assert "five Gaussian sets NB…PB (eqs. 21–22); centres and widths not stated" in md
+    assert "20,000 samples (§4.4); duration not stated" in md and "| 20 s, 20 000" not in md
+    assert "Eq. 39's C is not an erratum in the paper's own terms" in md
+    assert "an attribution and a tuning of ours" in md
+    assert "our rule (MATLAB's default)" in md
+    assert "FCC < NTSM < TDC" not in md
+    for name in ("transient_rest.png", "convergence.png", "tde_error.png"):
+        assert f"(figures/{name})" in md

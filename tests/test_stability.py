@@ -1,7 +1,5 @@
 """The TDE stability condition (eq. 12): bounds on M̄ from Pinocchio's M(θ)."""
 
-import time
-
 import numpy as np
 import pytest
 
@@ -105,10 +103,7 @@ def test_eq12_eigenvalues_are_those_of_the_generalised_problem():
 @pytest.mark.parametrize("name", list(ARMS))
 def test_recommended_mbar_satisfies_eq12_on_real_arms(arms, name):
     robot, traj = arms[name]
-    started = time.perf_counter()
-    bounds = mbar_bounds(robot, traj, 6.0)
-    elapsed = time.perf_counter() - started
-    assert elapsed < 1.0  # ≈ 0.03–0.05 s measured (2000 reference + 2000 random configs)
+    bounds = mbar_bounds(robot, traj, 6.0)  # its cost is timed in benchmarks/, not here
     # Range-wide value: fresh random configurations (another seed) all satisfy eq. 12.
     M = mass_matrices(robot, random_configurations(robot, 3000, seed=123))
     ok, lam = eq12_holds(M, bounds.recommended)

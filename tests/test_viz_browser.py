@@ -1,7 +1,8 @@
 """fcc_pin.viz in a real headless Chromium: the arm is drawn and the animation moves.
 
 Uses playwright (pip) driving the system Chromium (Debian package ``chromium``); never
-``playwright install``. Skipped only when no Chromium executable can be found.
+``playwright install``. Without a Chromium executable the tests skip on a workstation
+and *fail* when the environment variable ``CI`` is set (CI installs Chromium first).
 Screenshots go to pytest's tmp_path, and also to ``$FCC_PIN_SCREENSHOT_DIR`` when set.
 """
 
@@ -48,11 +49,17 @@ def find_browser() -> str | None:
 
 
 BROWSER = find_browser()
-pytestmark = pytest.mark.skipif(
-    BROWSER is None,
-    reason="no Chromium executable found (install the Debian package 'chromium' "
-    "or set FCC_PIN_CHROMIUM)",
-)
+MISSING = ("no Chromium executable found (install the Debian package 'chromium' "
+           "or set FCC_PIN_CHROMIUM)")  # fmt: skip
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _require_browser():
+    """Skip without Chromium on a workstation; fail in CI (``CI`` set), where it is required."""
+    if BROWSER is None:
+        if os.environ.get("CI"):
+            pytest.fail(f"CI is set but {MISSING}: the browser tests are required in CI")
+        pytest.skip(MISSING)
 
 LOADED_JS = """() => {
     let node = window.viewer && viewer.scene_tree;

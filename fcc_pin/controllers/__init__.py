@@ -1,13 +1,21 @@
 """Controllers and their registry.
 
 ``CONTROLLERS`` maps a controller's name (``controller.name`` in a config) to its
-:class:`~fcc_pin.controllers.base.ControllerSpec`. Model-free controllers are built
-from (config, n_joints, period); model-based ones (``spec.model_based``, e.g. ``ctc``)
-also need the robot's rigid-body model, passed as ``make_controller(..., model=...)``.
+:class:`~fcc_pin.controllers.base.ControllerSpec`. Build one by name with its
+``controller.*`` keys (validated by the config loader), then drive it one sample at a
+time::
+
+    ctrl = fcc_pin.make_controller("fcc", 2, 1e-3, mbar=0.15, eta=2000)
+    u = ctrl.step(q, dq, q_des, dq_des, ddq_des)          # N·m
+
+:func:`make_controller` here takes a config object. Model-based
+controllers (``spec.model_based``, e.g. ``ctc``) also need the robot's rigid-body model,
+passed as ``model=``.
 """
 
 from __future__ import annotations
 
+import numbers
 from typing import TYPE_CHECKING
 
 from fcc_pin.controllers.base import (
@@ -40,9 +48,14 @@ CONTROLLERS: dict[str, ControllerSpec] = {
 
 
 def make_controller(
-    config: ControllerConfig, n_joints: int, period: float, model: pin.Model | None = None
+    config: ControllerConfig,
+    n_joints: int,
+    period: float,
+    model: pin.Model | None = None,
 ) -> Controller:
-    """Instantiate the controller named by ``config.name``.
+    """Instantiate the controller of a parameter object.
+
+    ``fcc_pin.make_controller`` also takes a name and ``controller.*`` keys.
 
     Args:
         config: The controller's parameters.
@@ -52,8 +65,14 @@ def make_controller(
             the controller copies it. Ignored by model-free controllers.
 
     Raises:
-        ConfigError: When a model-based controller gets no ``model``.
+        ConfigError: For non-positive sizes, or when a model-based controller gets no
+            ``model``.
     """
+    if isinstance(n_joints, bool) or not isinstance(n_joints, numbers.Integral) or n_joints < 1:
+        raise ConfigError(f"n_joints = {n_joints!r}: expected an integer >= 1")
+    if isinstance(period, bool) or not isinstance(period, numbers.Real) or not period > 0:
+        raise ConfigError(f"period = {period!r}: expected a control period > 0 (s)")
+    n_joints, period = int(n_joints), float(period)
     spec = CONTROLLERS[config.name]
     if spec.model_based:
         if model is None:

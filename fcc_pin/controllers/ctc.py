@@ -127,7 +127,7 @@ class CTC(Controller):
         self.data = self.model.createData()
         self._acc = np.zeros(n_joints)
 
-    def compute(self, k: int, obs: np.ndarray, out: np.ndarray) -> None:
+    def compute(self, row: int, obs: np.ndarray, out: np.ndarray) -> None:
         """Write u_k = RNEA(q, q̇, q̈_d + K_D ė + K_P e) (N·m) into ``out``."""
         _ctc_acceleration(obs, self.kd, self.kp, self._acc)
         out[:] = pin.rnea(self.model, self.data, obs[Q], obs[DQ], self._acc)

@@ -56,11 +56,12 @@ class FCCConfig(TdeConfig):
 
 
 @numba.njit(cache=True)
-def _fcc_law(obs, mbar, k1, kd, kp, eta, leak, bound, period, centres, widths, theta, psi, k, f_log, s_log, out):  # noqa: ANN001, ANN202, E501
+def _fcc_law(obs, gains, bound, period, sets, theta, psi, row, log, out):  # noqa: ANN001, ANN202
+    mbar, k1, kd, kp, eta, leak = gains[0], gains[1], gains[2], gains[3], gains[4], gains[5]
     for i in range(out.shape[0]):
         e = obs[Q_D, i] - obs[Q, i]
         s = (obs[DQ_D, i] - obs[DQ, i]) + k1[i] * e
-        basis_into(s, centres[i], widths[i], psi[i])
+        basis_into(s, sets[0, i], sets[1, i], psi[i])
         f = 0.0
         for j in range(psi.shape[1]):
             f += theta[i, j] * psi[i, j]
@@ -76,14 +77,18 @@ def _fcc_law(obs, mbar, k1, kd, kp, eta, leak, bound, period, centres, widths, t
             elif value < -bound:
                 value = -bound
             theta[i, j] = value
-        f_log[k, i] = f
-        s_log[k, i] = s
+        if 0 <= row < log.shape[1]:
+            log[0, row, i] = f
+            log[1, row, i] = s
+            for j in range(log.shape[0] - 2):  # θ after the update, when logged
+                log[2 + j, row, i] = theta[i, j]
 
 
 class FCC(Controller):
     """TDE + adaptive fuzzy logic system (the paper's controller)."""
 
     name = "fcc"
+    trace_names = ("f", "s")
 
     def __init__(self, config: FCCConfig, n_joints: int, period: float) -> None:
         super().__init__(config, n_joints, period)
@@ -98,25 +103,41 @@ class FCC(Controller):
         self.theta_max = np.inf if config.theta_max is None else float(config.theta_max)
         self.theta = np.empty((n_joints, config.n_sets))
         self._psi = np.empty((n_joints, config.n_sets))
-        self.start(1)
+        g, p = self.gains, self.partition  # packed for the kernel (fewer arguments to pass)
+        self._packed = np.ascontiguousarray(
+            np.stack([g.mbar, g.k1, g.kd, g.kp, self.eta, self.leakage])
+        )
+        self._sets = np.ascontiguousarray(np.stack([p.centres, p.widths]))
+        self._log_theta = False
+        self.reset()
 
-    def start(self, n_steps: int) -> None:
-        """Reset θ to θ(0) and allocate the logs of f and s."""
+    def _reset_state(self) -> None:
+        """Reset θ to θ(0)."""
         self.theta[:] = self.theta0[None, :]
-        self._f = np.zeros((n_steps, self.n_joints))
-        self._s = np.zeros((n_steps, self.n_joints))
 
-    def compute(self, k: int, obs: np.ndarray, out: np.ndarray) -> None:
+    def log_channels(self) -> int:
+        """Channels: f and s, plus one per fuzzy set for θ when :meth:`enable_log` asks."""
+        return 2 + (self.theta.shape[1] if getattr(self, "_log_theta", False) else 0)
+
+    def enable_log(self, capacity: int, theta: bool = False) -> None:
+        """Keep f, s (and θ after each update if ``theta``) of the last ``capacity`` samples."""
+        self._log_theta = bool(theta)
+        super().enable_log(capacity)
+
+    def compute(self, row: int, obs: np.ndarray, out: np.ndarray) -> None:
         """Write u_k (N·m) into ``out`` and advance θ by one adaptation step."""
-        g, p = self.gains, self.partition
-        _fcc_law(
-            obs, g.mbar, g.k1, g.kd, g.kp, self.eta, self.leakage, self.theta_max, self.period,
-            p.centres, p.widths, self.theta, self._psi, k, self._f, self._s, out,
-        )  # fmt: skip
+        _fcc_law(obs, self._packed, self.theta_max, self.period, self._sets, self.theta,
+                 self._psi, row, self.log, out)  # fmt: skip
 
     def traces(self) -> dict[str, np.ndarray]:
-        """Logged fuzzy output f (rad/s²) and sliding variable s (rad/s) per sample."""
-        return {"f": self._f, "s": self._s}
+        """Logged fuzzy output f (rad/s²), sliding variable s (rad/s) and, if asked, θ.
+
+        θ (rad/s²) has shape ``(samples, n_joints, n_sets)``.
+        """
+        traces = super().traces()
+        if self._log_theta:
+            traces["theta"] = np.moveaxis(self.ordered_log()[2:], 0, -1)
+        return traces
 
     def state(self) -> dict[str, Any]:
         """Final adapted rule outputs θ (rad/s²), one row per joint."""

@@ -87,7 +87,6 @@ class FLS(FCC):
         super().__init__(config.fcc_config(), n_joints, period)
         self.config = config
 
-    def start(self, n_steps: int) -> None:
-        """Set θ to the fixed rule outputs and allocate the logs of f and s."""
-        super().start(n_steps)
+    def _reset_state(self) -> None:
+        """Set θ to the fixed rule outputs."""
         self.theta[:] = self.rules

@@ -57,7 +57,7 @@ class IVFConfig(TdeConfig):
 
 
 @numba.njit(cache=True)
-def _ivf_law(obs, mbar, kd, kp, gain, period, integral, k, sigma_log, out):  # noqa: ANN001, ANN202
+def _ivf_law(obs, mbar, kd, kp, gain, period, integral, row, log, out):  # noqa: ANN001, ANN202
     for i in range(out.shape[0]):
         e = obs[Q_D, i] - obs[Q, i]
         de = obs[DQ_D, i] - obs[DQ, i]
@@ -66,36 +66,32 @@ def _ivf_law(obs, mbar, kd, kp, gain, period, integral, k, sigma_log, out):  # n
         out[i] = tde_estimate(obs, mbar, i) + mbar[i] * (
             desired_error_dynamics(obs, kd, kp, i) + gain[i] * sigma
         )
-        sigma_log[k, i] = sigma
+        if 0 <= row < log.shape[1]:
+            log[0, row, i] = sigma
 
 
 class IVF(Controller):
     """TDE with ideal velocity feedback of σ = ė + K_D e + K_P ∫e."""
 
     name = "ivf"
+    trace_names = ("sigma",)
 
     def __init__(self, config: IVFConfig, n_joints: int, period: float) -> None:
         super().__init__(config, n_joints, period)
         self.gains = TdeGains.from_config(config, n_joints)
         self.gain = per_joint(config.Gamma, n_joints, "controller.Gamma")
         self.integral = np.zeros(n_joints)
-        self.start(1)
 
-    def start(self, n_steps: int) -> None:
-        """Reset ∫e to zero and allocate the log of σ."""
+    def _reset_state(self) -> None:
+        """Reset ∫e to zero."""
         self.integral[:] = 0.0
-        self._sigma = np.zeros((n_steps, self.n_joints))
 
-    def compute(self, k: int, obs: np.ndarray, out: np.ndarray) -> None:
+    def compute(self, row: int, obs: np.ndarray, out: np.ndarray) -> None:
         """Write u_k (N·m) into ``out`` and advance ∫e by L·e_k."""
         g = self.gains
         _ivf_law(
-            obs, g.mbar, g.kd, g.kp, self.gain, self.period, self.integral, k, self._sigma, out
+            obs, g.mbar, g.kd, g.kp, self.gain, self.period, self.integral, row, self.log, out
         )
-
-    def traces(self) -> dict[str, np.ndarray]:
-        """Return the logged ideal-velocity error σ (rad/s) per sample."""
-        return {"sigma": self._sigma}
 
     def state(self) -> dict[str, Any]:
         """Return the final error integral ∫e (rad·s), one entry per joint."""

@@ -60,13 +60,15 @@ class NTSMConfig(ControllerConfig):
     M̄ is the shared TDE gain with the same key, meaning and default.
 
     Defaults come from ``benchmarks/tune_baselines.py`` (paper-2dof, 20 s,
-    fv = fc ∈ {0, 50, 100}, semi-implicit Euler, 10 sub-steps, L = 1 ms, M̄ = 0.15):
-    the grid point with the lowest mean RMS error over joints and scenarios among
-    those with mean|Δu| ≤ 2× TDC's in every scenario and joint: mean RMS 1.39e-4 rad
-    vs TDC's 3.25e-3 rad (×0.043), mean|Δu| ≤ 1.89× TDC's. The winner is nearly
-    linear (γ = 1.1, ρ = 0.9, the grid's edges towards 1): the terminal features cost
-    chattering per unit of accuracy under this constraint. Neighbouring points
-    (α = 0.003 with the same K1) limit-cycle, so retune if M̄ or L change.
+    fv = fc ∈ {0, 50, 100}, the ``sticking`` integrator, 10 sub-steps, L = 1 ms,
+    M̄ = 0.15, ideal = period-mean TDE acceleration): the grid point with the lowest
+    mean RMS error over joints and scenarios among those with mean|Δu| ≤ 2× TDC's in
+    every scenario and joint: mean RMS 1.43e-4 rad vs TDC's 3.37e-3 rad (×0.042),
+    mean|Δu| ≤ 1.87× TDC's. The winner is nearly linear (γ = 1.1 at the grid's edge
+    towards 1, a small power term K2 = 100, ρ = 0.5): the terminal features cost
+    chattering per unit of accuracy under this constraint. The earlier pick (K2 = 3000,
+    ρ = 0.9, tuned under the old explicit-integrator physics) now chatters 2.01× TDC's
+    and fails the constraint; retune if M̄ or L change.
 
     Attributes:
         mbar: Diagonal of the constant inertia estimate M̄ (kg·m²), per joint.
@@ -83,8 +85,8 @@ class NTSMConfig(ControllerConfig):
     alpha: Vector = field(default=0.001, metadata=gt0("rad^(1-γ)·s^γ"))
     gamma: Vector = field(default=1.1, metadata={"gt": 1.0, "le": 2.0, "doc": "(1 < γ < 2)"})
     K1: Vector = field(default=10000.0, metadata=gt0("1/s²"))
-    K2: Vector = field(default=3000.0, metadata={"ge": 0.0, "doc": "rad^(1-ρ)/s²"})
-    rho: Vector = field(default=0.9, metadata={"gt": 0.0, "le": 1.0, "doc": "(0 < ρ < 1)"})
+    K2: Vector = field(default=100.0, metadata={"ge": 0.0, "doc": "rad^(1-ρ)/s²"})
+    rho: Vector = field(default=0.5, metadata={"gt": 0.0, "le": 1.0, "doc": "(0 < ρ < 1)"})
 
 
 @numba.njit(cache=True)
@@ -98,20 +100,22 @@ def signed_power(x: float, p: float) -> float:
 
 
 @numba.njit(cache=True)
-def _ntsm_law(obs, mbar, alpha, gamma, inv_ag, eq_exp, k1, k2, rho, k, s_log, out):  # noqa: ANN001, ANN202, E501
+def _ntsm_law(obs, mbar, alpha, gamma, inv_ag, eq_exp, k1, k2, rho, row, log, out):  # noqa: ANN001, ANN202, E501
     for i in range(out.shape[0]):
         e = obs[Q_D, i] - obs[Q, i]
         de = obs[DQ_D, i] - obs[DQ, i]
         s = e + alpha[i] * signed_power(de, gamma[i])
         v = inv_ag[i] * signed_power(de, eq_exp[i]) + k1[i] * s + k2[i] * signed_power(s, rho[i])
         out[i] = tde_estimate(obs, mbar, i) + mbar[i] * (obs[DDQ_D, i] + v)
-        s_log[k, i] = s
+        if 0 <= row < log.shape[1]:
+            log[0, row, i] = s
 
 
 class NTSM(Controller):
     """TDE with a nonsingular terminal sliding-mode third element."""
 
     name = "ntsm"
+    trace_names = ("s",)
 
     def __init__(self, config: NTSMConfig, n_joints: int, period: float) -> None:
         super().__init__(config, n_joints, period)
@@ -130,19 +134,10 @@ class NTSM(Controller):
             raise ConfigError(f"controller.rho = {config.rho!r}: expected 0 < ρ < 1")
         self.inv_ag = 1.0 / (self.alpha * self.gamma)
         self.eq_exp = 2.0 - self.gamma
-        self.start(1)
 
-    def start(self, n_steps: int) -> None:
-        """Allocate the log of the sliding variable s."""
-        self._s = np.zeros((n_steps, self.n_joints))
-
-    def compute(self, k: int, obs: np.ndarray, out: np.ndarray) -> None:
+    def compute(self, row: int, obs: np.ndarray, out: np.ndarray) -> None:
         """Write u_k (N·m) into ``out``."""
         _ntsm_law(
             obs, self.mbar, self.alpha, self.gamma, self.inv_ag, self.eq_exp,
-            self.k1, self.k2, self.rho, k, self._s, out,
+            self.k1, self.k2, self.rho, row, self.log, out,
         )  # fmt: skip
-
-    def traces(self) -> dict[str, np.ndarray]:
-        """Return the logged sliding variable s = e + α·sig(ė)^γ (rad) per sample."""
-        return {"s": self._s}

@@ -34,7 +34,7 @@ class TDC(Controller):
         super().__init__(config, n_joints, period)
         self.gains = TdeGains.from_config(config, n_joints)
 
-    def compute(self, k: int, obs: np.ndarray, out: np.ndarray) -> None:
+    def compute(self, row: int, obs: np.ndarray, out: np.ndarray) -> None:
         """Write u_k = Ĥ_k + M̄(q̈_d + K_D ė + K_P e) (N·m) into ``out``."""
         g = self.gains
         _tdc_law(obs, g.mbar, g.kd, g.kp, out)

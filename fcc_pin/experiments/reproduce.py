@@ -34,14 +34,17 @@ CONTROLLER_ORDER: tuple[str, ...] = ("tdc", "ntsm", "fcc", "ivf", "fls", "ctc", 
 our other baselines, and FCC tuned with the baselines' protocol."""
 
 VARIANTS: dict[str, tuple[str, tuple[str, ...]]] = {
-    "fcc-tuned": ("fcc", ("controller.eta=5000", "controller.s_max=0.1")),
+    "fcc-tuned": ("fcc", ("controller.eta=10000", "controller.s_max=2.0")),
 }
 """Label → (controller, overrides) for runs that are not a controller's defaults.
 
 ``fcc-tuned`` is FCC tuned exactly like the baselines in
 ``benchmarks/tune_baselines.py`` (lowest mean RMS over joints and scenarios with
 mean|Δu| ≤ 2× TDC's and no divergence; grid in ``benchmarks/sweep_fcc.py --fine``).
-FCC's defaults (η = 2000, s_max = 0.2) keep a 5× margin in η to instability instead.
+On the converged physics (``sticking``, period-mean TDE acceleration) the protocol picks
+η = 10 000, s_max = 2 (mean RMS 1.48e-4 rad, mean|Δu| 1.99× TDC's); the earlier pick,
+η = 5000, s_max = 0.1, now chatters 2.10× TDC's and fails the constraint. FCC's defaults
+(η = 2000, s_max = 0.2) keep a 5× margin in η to instability instead.
 """
 
 PAPER: dict[str, Any] = {
@@ -298,22 +301,6 @@ def commit_output(target: Path, staging: Path) -> None:
         else:
             target.unlink()
     os.replace(staging, target)
-
-
-def write_animations(
-    reproduction: Reproduction, directory: Path, controller: str = "fcc"
-) -> list[Path]:
-    """One offline HTML animation per scenario (``controller``'s run, desired as ghost)."""
-    from fcc_pin.viz import export_result_html
-
-    paths = []
-    (directory / "animations").mkdir(exist_ok=True)
-    for scenario, by_ctrl in reproduction.results.items():
-        name = controller if controller in by_ctrl else next(iter(by_ctrl))
-        path = directory / "animations" / f"{scenario}_{name}.html"
-        export_result_html(by_ctrl[name], path)
-        paths.append(path)
-    return paths
 
 
 def write_reproduction(reproduction: Reproduction, directory: Path) -> None:

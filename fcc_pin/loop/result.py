@@ -1,4 +1,9 @@
-"""A simulation result: time series plus the config that produced them."""
+"""A simulation result: time series plus the config that produced them.
+
+A long run may be decimated (``sim.log_every`` = E > 1): its series then hold samples
+0, E, 2E, …, and :attr:`Result.tail` holds every sample of the metrics window, so
+metrics over that window are exactly those of a fully logged run.
+"""
 
 from __future__ import annotations
 
@@ -13,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from fcc_pin.config import RunConfig, config_from_dict, config_to_dict
+from fcc_pin.errors import ConfigError
 
 SERIES = ("t", "q", "dq", "q_des", "dq_des", "ddq_des", "u", "u_cmd")
 
@@ -37,6 +43,9 @@ class Result:
         controller_state: Final controller state (e.g. FCC's θ).
         saturation_count: Samples in which each joint's command was clipped.
         wall_time: Seconds of wall-clock time the loop took.
+        log_every: The series hold every this-many samples (1: all of them).
+        tail: With ``log_every`` > 1, every sample of the metrics window: the
+            :data:`SERIES` and ``trace_<name>`` arrays, same units; else ``None``.
     """
 
     config: RunConfig
@@ -54,6 +63,8 @@ class Result:
     controller_state: dict[str, Any] = field(default_factory=dict)
     saturation_count: np.ndarray | None = None
     wall_time: float = 0.0
+    log_every: int = 1
+    tail: dict[str, np.ndarray] | None = None
 
     @property
     def error(self) -> np.ndarray:
@@ -78,6 +89,8 @@ class Result:
             ),
             "controller_state": self.controller_state,
             "wall_time_s": self.wall_time,
+            "log_every": self.log_every,
+            "tail_samples": 0 if self.tail is None else int(self.tail["t"].shape[0]),
         }
 
     def save(self, directory: str | os.PathLike[str]) -> Path:
@@ -106,6 +119,7 @@ class Result:
         """Write the result's files into an existing directory (no atomicity)."""
         arrays = {name: getattr(self, name) for name in SERIES}
         arrays.update({f"trace_{k}": v for k, v in self.traces.items()})
+        arrays.update({f"tail_{k}": v for k, v in (self.tail or {}).items()})
         np.savez_compressed(directory / "timeseries.npz", **arrays)
         payload = {"config": config_to_dict(self.config), "info": self.info()}
         (directory / "config.json").write_text(json.dumps(payload, indent=2) + "\n")
@@ -119,6 +133,7 @@ class Result:
         with np.load(directory / "timeseries.npz") as npz:
             arrays = {name: npz[name] for name in SERIES}
             traces = {k[6:]: npz[k] for k in npz.files if k.startswith("trace_")}
+            tail = {k[5:]: npz[k] for k in npz.files if k.startswith("tail_")} or None
         return cls(
             config=config_from_dict(payload["config"]),
             robot_name=info["robot"],
@@ -127,5 +142,29 @@ class Result:
             controller_state=info.get("controller_state", {}),
             saturation_count=np.asarray(info.get("saturation_count") or [], dtype=int),
             wall_time=float(info.get("wall_time_s", 0.0)),
+            log_every=int(info.get("log_every", 1)),
+            tail=tail,
             **arrays,
         )
+
+
+def window_samples(
+    n_steps: int, period: float, reference_period: float, periods: float
+) -> int:
+    """Samples in the metrics window: the last ``periods`` periods of the reference.
+
+    A run shorter than the window is summarised over its whole length.
+
+    Args:
+        n_steps: Samples of the run.
+        period: Control period L (s).
+        reference_period: Period of the reference (s).
+        periods: Reference periods in the window (``metrics.window_periods``).
+
+    Raises:
+        ConfigError: For a non-positive number of periods.
+    """
+    if not periods > 0:
+        raise ConfigError(f"metrics.window_periods = {periods!r}: expected a value > 0")
+    span = periods * reference_period
+    return min(int(round(min(span, n_steps * period) / period)), n_steps)

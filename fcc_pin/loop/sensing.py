@@ -21,6 +21,7 @@ a ← a + α·(a_new − a) with α = 1 − exp(−2π·f_c·L).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numba
 import numpy as np
@@ -57,8 +58,8 @@ def _sample_finite_difference(k, q, dq, history, inv_period_sq, ref, obs, q_log,
 
 
 @numba.njit(cache=True)
-def _sample_realistic(k, q, dq, acc, ref, obs, q_log, dq_log, noise_q, noise_dq, count, fd, bd,
-                      history, inv_period, inv_period_sq, buffer, delay, filt, alpha):  # noqa: ANN001, ANN202, E501
+def _sample_realistic(k, row, q, dq, acc, ref, obs, q_log, dq_log, noise_q, noise_dq, count, fd,
+                      bd, history, inv_period, inv_period_sq, buffer, delay, filt, alpha):  # noqa: ANN001, ANN202, E501
     n = q.shape[0]
     slots = buffer.shape[0]
     write = k % slots
@@ -81,10 +82,10 @@ def _sample_realistic(k, q, dq, acc, ref, obs, q_log, dq_log, noise_q, noise_dq,
         buffer[write, 0, i] = qm
         buffer[write, 1, i] = dqm
         buffer[write, 2, i] = am
-        q_log[k, i] = q[i]
-        dq_log[k, i] = dq[i]
+        q_log[row, i] = q[i]
+        dq_log[row, i] = dq[i]
         for r in range(3):
-            obs[Q_D + r, i] = ref[k, r, i]
+            obs[Q_D + r, i] = ref[row, r, i]
     for i in range(n):
         obs[Q, i] = buffer[read, 0, i]
         obs[DQ, i] = buffer[read, 1, i]
@@ -136,6 +137,41 @@ class Sensor:
         self._history[0] = q0 - self.period * dq0
         self._history[1] = q0 - 2.0 * self.period * dq0
 
+    def bind(
+        self,
+        q: np.ndarray,
+        dq: np.ndarray,
+        acceleration: np.ndarray,
+        reference: np.ndarray,
+        obs: np.ndarray,
+        q_log: np.ndarray,
+        dq_log: np.ndarray,
+    ) -> Callable[[int, int], None]:
+        """:meth:`sample` with its arrays fixed: ``f(k, row)`` (the loop's hot path).
+
+        The arrays must be the ones updated in place for every sample (the plant's state
+        views, one chunk's reference and logs); see :meth:`sample` for their meaning.
+        """
+        if not self.ideal:
+            fd = self.acceleration == "finite-difference"
+            inv_period = 1.0 / self.period
+
+            def realistic(k: int, row: int) -> None:
+                _sample_realistic(
+                    k, row, q, dq, acceleration, reference, obs, q_log, dq_log, self._noise_q,
+                    self._noise_dq, self._count, fd, self._bd, self._history, inv_period,
+                    self._inv_period_sq, self._buffer, self._delay, self._filtered, self._alpha,
+                )  # fmt: skip
+
+            return realistic
+        if self.acceleration != "finite-difference":
+            return lambda k, row: _sample_ideal(row, q, dq, acceleration, reference, obs, q_log,
+                                                dq_log)  # fmt: skip
+        history, inv_period_sq = self._history, self._inv_period_sq
+        return lambda k, row: _sample_finite_difference(
+            row, q, dq, history, inv_period_sq, reference, obs, q_log, dq_log
+        )
+
     def sample(
         self,
         k: int,
@@ -146,6 +182,7 @@ class Sensor:
         obs: np.ndarray,
         q_log: np.ndarray,
         dq_log: np.ndarray,
+        row: int = -1,
     ) -> None:
         """Fill the observation of sample ``k`` and log the true state.
 
@@ -159,17 +196,21 @@ class Sensor:
             obs: Observation matrix to fill.
             q_log: Position log, shape ``(N, n)``.
             dq_log: Velocity log, shape ``(N, n)``.
+            row: Row of ``reference``, ``q_log`` and ``dq_log`` holding sample ``k``
+                (the loop passes chunks of the run); ``-1`` means ``k``.
         """
+        if row < 0:
+            row = k
         if not self.ideal:
             _sample_realistic(
-                k, q, dq, acceleration, reference, obs, q_log, dq_log, self._noise_q,
+                k, row, q, dq, acceleration, reference, obs, q_log, dq_log, self._noise_q,
                 self._noise_dq, self._count, self.acceleration == "finite-difference", self._bd,
                 self._history, 1.0 / self.period, self._inv_period_sq, self._buffer,
                 self._delay, self._filtered, self._alpha,
             )  # fmt: skip
         elif self.acceleration != "finite-difference":
-            _sample_ideal(k, q, dq, acceleration, reference, obs, q_log, dq_log)
+            _sample_ideal(row, q, dq, acceleration, reference, obs, q_log, dq_log)
         else:
             _sample_finite_difference(
-                k, q, dq, self._history, self._inv_period_sq, reference, obs, q_log, dq_log
+                row, q, dq, self._history, self._inv_period_sq, reference, obs, q_log, dq_log
             )

@@ -9,7 +9,6 @@ non-finite or runaway state stops the run with :class:`SimulationDivergedError`.
 
 from __future__ import annotations
 
-import os
 import time
 import warnings
 
@@ -17,12 +16,14 @@ import numba
 import numpy as np
 
 from fcc_pin.config import InitialConfig, RunConfig, replace
-from fcc_pin.controllers import OBS_ROWS, Controller, make_controller
+from fcc_pin.controllers import Controller, make_controller
 from fcc_pin.controllers.base import U
 from fcc_pin.errors import ConfigError, FccPinWarning, SimulationDivergedError
-from fcc_pin.loop.result import Result
+from fcc_pin.loop.memory import CHUNK, check_run_memory, resolve_log_every
+from fcc_pin.loop.recorder import Recorder
+from fcc_pin.loop.reference import make_run_reference
+from fcc_pin.loop.result import Result, window_samples
 from fcc_pin.loop.sensing import Sensor
-from fcc_pin.loop.trajectory import make_checked_trajectory
 from fcc_pin.model.mbar import check_mbar, default_mbar
 from fcc_pin.model.robot import PAPER_ARM, Robot, load_robot_from_config
 from fcc_pin.plant.disturbance import disturbance_table, payload_change
@@ -40,7 +41,8 @@ PAPER_MBAR = 0.15
 def resolve(config: RunConfig, robot: Robot) -> tuple[RunConfig, object]:
     """Fix everything that depends on the robot, so the result's config is explicit.
 
-    Builds the reference and checks it against the robot's limits (scaling it under
+    Builds the reference and checks it against the robot's position, velocity and
+    effort limits (:func:`fcc_pin.loop.reference.make_run_reference`; scaling it under
     ``trajectory.limit_policy = "scale"``), writes the resolved reference back, resolves
     ``controller.mbar = "auto"`` and warns when a given M̄ violates eq. 12.
 
@@ -50,7 +52,12 @@ def resolve(config: RunConfig, robot: Robot) -> tuple[RunConfig, object]:
     Raises:
         ConfigError: When the reference leaves the limits under ``"refuse"``.
     """
-    trajectory, messages = make_checked_trajectory(config.trajectory, robot, config.sim.duration)
+    friction = JointFriction.from_config(
+        config.plant.friction, robot.n_joints, robot.effort_limit, robot.velocity_limit
+    )
+    trajectory, messages = make_run_reference(
+        config.trajectory, robot, config.sim.duration, friction
+    )
     for message in messages:
         warnings.warn(f"reference adjusted to the robot's limits: {message}", FccPinWarning,
                       stacklevel=3)  # fmt: skip
@@ -70,7 +77,7 @@ def resolve(config: RunConfig, robot: Robot) -> tuple[RunConfig, object]:
 
 
 @numba.njit(cache=True)
-def _apply_torque(k, command, limit, obs, applied, u_cmd_log, u_log, saturated):  # noqa: ANN001, ANN202, E501
+def _apply_torque(row, command, limit, obs, applied, u_cmd_log, u_log, saturated):  # noqa: ANN001, ANN202, E501
     for i in range(command.shape[0]):
         c = command[i]
         u = c
@@ -82,62 +89,14 @@ def _apply_torque(k, command, limit, obs, applied, u_cmd_log, u_log, saturated):
             saturated[i] += 1
         applied[i] = u
         obs[U, i] = u
-        u_cmd_log[k, i] = c
-        u_log[k, i] = u
-
-
-MEMORY_FRACTION = 0.5
-"""A run may keep per-sample arrays of at most this fraction of the machine's memory."""
-
-
-def physical_memory_bytes() -> int:
-    """Physical memory of this machine (bytes); 0 when the OS does not say."""
-    try:
-        return int(os.sysconf("SC_PAGE_SIZE")) * int(os.sysconf("SC_PHYS_PAGES"))
-    except (AttributeError, ValueError, OSError):
-        return 0
-
-
-def run_memory_bytes(config: RunConfig, n_joints: int) -> int:
-    """Bytes of the per-sample arrays one run keeps (logs, reference, noise, τ_d table).
-
-    Per sample and joint: the reference (q_d, q̇_d, q̈_d) and its stacked copy (6), the
-    logs of q, q̇, u and the command (4), up to two controller traces (2), two noise draws
-    when sensing is not ideal, and one τ_d value per sub-step with a disturbance; plus
-    the time axis.
-    """
-    per_joint = 12
-    if not config.sensing.is_ideal:
-        per_joint += 2
-    if config.plant.disturbance.kind != "none":
-        per_joint += config.sim.substeps
-    return 8 * config.n_steps * (per_joint * n_joints + 1)
-
-
-def check_run_memory(config: RunConfig, n_joints: int) -> None:
-    """Refuse a run whose logs could not fit in memory, before allocating anything.
-
-    Raises:
-        ConfigError: Naming ``sim.duration``, the estimate, the machine's memory and
-            the longest duration that fits.
-    """
-    total = physical_memory_bytes()
-    need = run_memory_bytes(config, n_joints)
-    if total <= 0 or need <= MEMORY_FRACTION * total:
-        return
-    gib = 1024.0**3
-    longest = config.sim.duration * MEMORY_FRACTION * total / need
-    raise ConfigError(
-        f"sim.duration = {config.sim.duration:g} s: the run would keep ≈ {need / gib:.3g} GiB "
-        f"of per-sample logs ({config.n_steps:.3g} samples × {n_joints} joints), more than "
-        f"{MEMORY_FRACTION:.0%} of this machine's {total / gib:.3g} GiB; expected "
-        f"sim.duration <= {longest:.3g} s at sim.period = {config.sim.period:g} s "
-        "(or a longer sim.period)"
-    )
+        u_cmd_log[row, i] = c
+        u_log[row, i] = u
 
 
 def _warn_explicit_integrator(config: RunConfig, plant: Plant) -> None:
     """Say once what an explicit-sign integrator does with Coulomb friction."""
+    if config.plant.engine != "pinocchio":  # MuJoCo's friction loss is a constraint
+        return
     if plant.integrator == "sticking" or plant.friction.model == "lugre":
         return
     if not np.any(plant.friction.fc > 0.0):
@@ -171,7 +130,7 @@ def initial_state(
 
 def _check_block(
     result_q: np.ndarray, result_dq: np.ndarray, u: np.ndarray, start: int, stop: int,
-    period: float, max_velocity: float, joint_names: tuple[str, ...],
+    period: float, max_velocity: float, joint_names: tuple[str, ...], offset: int = 0,
 ) -> None:  # fmt: skip
     q, dq, uu = result_q[start:stop], result_dq[start:stop], u[start:stop]
     bad_state = ~(np.isfinite(q) & np.isfinite(dq) & np.isfinite(uu))
@@ -180,7 +139,7 @@ def _check_block(
     if not bad.any():
         return
     k, j = np.argwhere(bad)[0]
-    t = (start + k) * period
+    t = (offset + start + k) * period
     name = joint_names[j]
     if bad_state[k, j]:
         what = (
@@ -197,6 +156,37 @@ def _check_block(
     )
 
 
+def make_plant(config: RunConfig, robot: Robot) -> Plant:
+    """The plant of ``config.plant.engine`` for ``robot`` (Pinocchio or MuJoCo).
+
+    Raises:
+        ConfigError: When the MuJoCo engine is asked for an option it does not model,
+            or is not installed.
+    """
+    n, period = robot.n_joints, config.sim.period
+    friction = JointFriction.from_config(
+        config.plant.friction, n, robot.effort_limit, robot.velocity_limit
+    )
+    if config.plant.engine == "mujoco":
+        from fcc_pin.plant.mujoco_plant import MujocoPlant
+
+        return MujocoPlant.from_config(config, robot, friction)  # type: ignore[return-value]
+    return Plant(
+        robot,
+        friction,
+        config.plant.integrator,
+        period,
+        config.sim.substeps,
+        per_joint(config.plant.external_torque, n, "plant.external_torque"),
+        disturbance_table(config.plant.disturbance, n, config.n_steps, period,
+                          config.sim.substeps),  # fmt: skip
+        payload_change(config.plant.payload, robot),
+        acceleration_definition=(
+            "end-of-period" if config.sensing.acceleration == "end-of-period" else "period-mean"
+        ),
+    )
+
+
 def simulate(
     config: RunConfig,
     *,
@@ -205,91 +195,103 @@ def simulate(
 ) -> Result:
     """Run one closed-loop simulation.
 
+    The loop runs in chunks of :data:`~fcc_pin.loop.memory.CHUNK` samples and keeps
+    every ``sim.log_every``-th sample, plus every sample of the metrics window, so long
+    runs stay in bounded memory.
+
     Args:
         config: The run configuration.
         robot: A robot already loaded for ``config.robot`` (saves reloading in sweeps).
-        controller: A controller instance to use instead of ``config.controller``'s.
+        controller: A controller instance to use instead of ``config.controller``'s (it
+            is reset first).
 
     Returns:
-        The result, carrying ``config``.
+        The result, carrying the resolved ``config``.
 
     Raises:
-        ConfigError: For values that only the robot can check (vector lengths …).
+        ConfigError: For values that only the robot can check (vector lengths …), or a
+            run that would not fit in memory.
         SimulationDivergedError: When the state becomes non-finite or runs away.
     """
     robot = robot if robot is not None else load_robot_from_config(config.robot)
-    check_run_memory(config, robot.n_joints)
-    config, trajectory = resolve(config, robot)
     n, period, n_steps = robot.n_joints, config.sim.period, config.n_steps
     if n_steps < 3:
         raise ConfigError(
             f"sim.duration = {config.sim.duration:g} s: expected at least 3 periods of "
             f"sim.period = {period:g} s"
         )
-    t = np.arange(n_steps) * period
-    q_des, dq_des, ddq_des = trajectory.evaluate(t)
-    reference = np.ascontiguousarray(np.stack([q_des, dq_des, ddq_des], axis=1))
-    plant = Plant(
-        robot,
-        JointFriction.from_config(
-            config.plant.friction, n, robot.effort_limit, robot.velocity_limit
-        ),
-        config.plant.integrator,
-        period,
-        config.sim.substeps,
-        per_joint(config.plant.external_torque, n, "plant.external_torque"),
-        disturbance_table(config.plant.disturbance, n, n_steps, period, config.sim.substeps),
-        payload_change(config.plant.payload, robot),
-        acceleration_definition=(
-            "end-of-period" if config.sensing.acceleration == "end-of-period" else "period-mean"
-        ),
-    )
+    config, trajectory = resolve(config, robot)
+    window = window_samples(n_steps, period, trajectory.period, config.metrics.window_periods)
+    check_run_memory(config, n, window)
+    log_every = resolve_log_every(config, n)
+    config = replace(config, **{"sim.log_every": log_every})
+    plant = make_plant(config, robot)
     _warn_explicit_integrator(config, plant)
-    q0, dq0 = initial_state(config.initial, q_des[0], dq_des[0])
+    q_des0, dq_des0, _ = trajectory.evaluate(np.zeros(1))
+    q0, dq0 = initial_state(config.initial, q_des0[0], dq_des0[0])
     plant.reset(q0, dq0)
     if controller is None:  # model-based baselines get a copy; model-free ones ignore it
         controller = make_controller(config.controller, n, period, model=robot.model.copy())
-    controller.start(n_steps)
+    controller.reset()
+    controller.enable_log(min(CHUNK, n_steps))
     sensor = Sensor(config.sensing, n, period, n_steps, config.sim.seed)
     sensor.start(q0, dq0)
+    recorder = Recorder(n_steps, n, CHUNK, log_every, window, controller.trace_names)
+    buf = recorder.buffers
+    q_log, dq_log, u_cmd_log, u_log = buf["q"], buf["dq"], buf["u_cmd"], buf["u"]
 
-    obs = np.zeros((OBS_ROWS, n))
+    obs = controller.obs
     command, applied = np.zeros(n), np.zeros(n)
-    q_log, dq_log = np.empty((n_steps, n)), np.empty((n_steps, n))
-    u_cmd_log, u_log = np.empty((n_steps, n)), np.empty((n_steps, n))
     saturated = np.zeros(n, dtype=np.int64)
     limit = np.ascontiguousarray(robot.effort_limit, dtype=float)
-    max_velocity = config.sim.max_velocity
-    sample, compute, advance = sensor.sample, controller.compute, plant.advance
+    max_velocity, names = config.sim.max_velocity, robot.joint_names
+    compute, advance = controller.compute, plant.advance
 
     started = time.perf_counter()
-    checked = 0
-    for k in range(n_steps):
-        sample(k, plant.q, plant.dq, plant.acceleration, reference, obs, q_log, dq_log)
-        compute(k, obs, command)
-        _apply_torque(k, command, limit, obs, applied, u_cmd_log, u_log, saturated)
-        advance(applied)
-        if k - checked == CHECK_EVERY - 1:
-            _check_block(q_log, dq_log, u_log, checked, k + 1, period, max_velocity,
-                         robot.joint_names)  # fmt: skip
-            checked = k + 1
-    _check_block(q_log, dq_log, u_log, checked, n_steps, period, max_velocity, robot.joint_names)
+    for k0 in range(0, n_steps, CHUNK):
+        m = min(CHUNK, n_steps - k0)
+        reference = _reference_chunk(trajectory, k0, m, period, buf)
+        sample = sensor.bind(plant.q, plant.dq, plant.acceleration, reference, obs, q_log, dq_log)
+        checked = 0
+        for j in range(m):
+            sample(k0 + j, j)
+            compute(j, obs, command)
+            _apply_torque(j, command, limit, obs, applied, u_cmd_log, u_log, saturated)
+            advance(applied)
+            if j - checked == CHECK_EVERY - 1:
+                _check_block(q_log, dq_log, u_log, checked, j + 1, period, max_velocity,
+                             names, k0)  # fmt: skip
+                checked = j + 1
+        _check_block(q_log, dq_log, u_log, checked, m, period, max_velocity, names, k0)
+        recorder.commit(k0, m, period, controller.log)
     wall = time.perf_counter() - started
 
+    kept = recorder.kept
     return Result(
         config=config,
         robot_name=robot.name,
         joint_names=robot.joint_names,
-        t=t,
-        q=q_log,
-        dq=dq_log,
-        q_des=q_des,
-        dq_des=dq_des,
-        ddq_des=ddq_des,
-        u=u_log,
-        u_cmd=u_cmd_log,
-        traces=controller.traces(),
+        t=kept["t"],
+        q=kept["q"],
+        dq=kept["dq"],
+        q_des=kept["q_des"],
+        dq_des=kept["dq_des"],
+        ddq_des=kept["ddq_des"],
+        u=kept["u"],
+        u_cmd=kept["u_cmd"],
+        traces=recorder.traces(),
         controller_state=controller.state(),
         saturation_count=saturated,
         wall_time=wall,
+        log_every=log_every,
+        tail=recorder.tail_series(),
     )
+
+
+def _reference_chunk(
+    trajectory: object, k0: int, m: int, period: float, buffers: dict[str, np.ndarray]
+) -> np.ndarray:
+    """q_d, q̇_d, q̈_d of samples k0 … k0 + m − 1 into ``buffers``, stacked ``(m, 3, n)``."""
+    q_des, dq_des, ddq_des = trajectory.evaluate(np.arange(k0, k0 + m) * period)  # type: ignore[attr-defined]
+    buffers["q_des"][:m], buffers["dq_des"][:m], buffers["ddq_des"][:m] = q_des, dq_des, ddq_des
+    return np.ascontiguousarray(np.stack([q_des, dq_des, ddq_des], axis=1))

@@ -546,6 +546,9 @@ def make_checked_trajectory(
 ) -> tuple[Trajectory, list[str]]:
     """Build the reference of ``config`` for ``robot`` and check it against its limits.
 
+    Position and velocity limits only; :func:`fcc_pin.loop.reference.make_run_reference`
+    adds the effort limits and the default posture's choices.
+
     Args:
         config: A :class:`~fcc_pin.config.TrajectoryConfig` (its ``limit_policy``
             decides between refusing and scaling).

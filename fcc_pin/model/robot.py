@@ -2,9 +2,11 @@
 
 :func:`load_robot` accepts the shipped paper arm (``"paper-2dof"``), any robot of
 ``example-robot-data`` by name, or a URDF file path. It refuses, with a one-line
-reason, anything that is not a fixed-base serial arm of 1-DoF joints or whose mass
+reason, anything that cannot be reduced to a serial chain of 1-DoF joints or whose mass
 matrix is singular (a link without ``<inertial>`` loads with mass 0 and makes
-Pinocchio's ``aba`` return NaN silently).
+Pinocchio's ``aba`` return NaN silently). Grippers are locked, a floating base welded
+and one chain chosen by :mod:`fcc_pin.model.chains`; continuous joints become unbounded
+angles (:mod:`fcc_pin.model.continuous`).
 """
 
 from __future__ import annotations
@@ -24,6 +26,9 @@ import numpy as np
 import pinocchio as pin
 
 from fcc_pin.errors import FccPinWarning, RobotLoadError
+from fcc_pin.model.chains import plan_chain
+from fcc_pin.model.continuous import angle_configuration, with_revolute_angles
+from fcc_pin.model.locking import check_locked, lock_joints, reference_configuration
 
 PAPER_ARM = "paper-2dof"
 """Name of the shipped 2-DOF arm of the paper (``urdf/paper_2dof.urdf``)."""
@@ -48,9 +53,12 @@ class Robot:
         effort_limit: Effort limits (N·m or N; inf when the URDF gives none or zero).
         end_effector_frame: Name of the frame used as end effector.
         home: Home configuration (rad or m): example-robot-data's reference posture,
-            else zero clipped into the limits (the mid-range where zero is outside).
-            The default reference oscillates about it.
+            else zero; a revolute angle outside its limits is moved by ±2π when that
+            brings it inside, else to the mid-range. The default reference oscillates
+            about it (:mod:`fcc_pin.loop.reference` may move it).
         package_dirs: Directories searched for ``package://`` meshes.
+        continuous: Per controlled joint, True for a continuous joint (no position
+            limit; its q is an unbounded angle, rad); empty means none.
     """
 
     name: str
@@ -65,11 +73,19 @@ class Robot:
     end_effector_frame: str
     home: np.ndarray
     package_dirs: tuple[str, ...] = field(default=())
+    continuous: tuple[bool, ...] = field(default=())
 
     @property
     def n_joints(self) -> int:
         """Number of controlled joints (nv)."""
         return int(self.model.nv)
+
+    @property
+    def continuous_mask(self) -> np.ndarray:
+        """Boolean mask over the joints, True for the continuous ones."""
+        mask = np.zeros(self.n_joints, dtype=bool)
+        mask[: len(self.continuous)] = self.continuous
+        return mask
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """Joint-space inertia M(q) (kg·m²), symmetric, from Pinocchio's CRBA."""
@@ -342,36 +358,6 @@ def _load_erd(name: str) -> tuple[pin.Model, pin.GeometryModel, str, np.ndarray]
     return wrapper.model, wrapper.visual_model, str(source), q0
 
 
-def _lock_joints(
-    model: pin.Model,
-    visual: pin.GeometryModel | None,
-    locked: Sequence[str],
-    positions: Sequence[float],
-) -> tuple[pin.Model, pin.GeometryModel | None]:
-    if not locked:
-        return model, visual
-    names = list(model.names)
-    ids = []
-    for joint in locked:
-        if joint not in names:
-            close = difflib.get_close_matches(joint, names, n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else ""
-            raise RobotLoadError(f"robot.locked_joints: no joint named {joint!r}{hint}")
-        ids.append(model.getJointId(joint))
-    if positions and len(positions) != len(locked):
-        raise RobotLoadError(
-            f"robot.locked_positions has {len(positions)} values: expected one per locked "
-            f"joint ({len(locked)})"
-        )
-    q_ref = pin.neutral(model)
-    for joint_id, value in zip(ids, positions or [0.0] * len(ids), strict=True):
-        q_ref[model.joints[joint_id].idx_q] = value
-    if visual is None:
-        return pin.buildReducedModel(model, ids, q_ref), None
-    reduced, (reduced_visual,) = pin.buildReducedModel(model, [visual], ids, q_ref)
-    return reduced, reduced_visual
-
-
 def _check_arm(model: pin.Model, where: str) -> None:
     if model.njoints < 2:
         raise RobotLoadError(f"{where}: has no movable joint")
@@ -381,8 +367,8 @@ def _check_arm(model: pin.Model, where: str) -> None:
         if joint.nq != 1 or joint.nv != 1:
             raise RobotLoadError(
                 f"{where}: joint {model.names[j]!r} is {kind} (nq={joint.nq}, nv={joint.nv}); "
-                "expected a fixed-base arm of 1-DoF revolute/prismatic joints "
-                "(a floating base or continuous joint is not supported; lock it or give limits)"
+                "expected a chain of 1-DoF revolute, continuous or prismatic joints "
+                "(lock it with robot.locked_joints)"
             )
         if model.parents[j] != j - 1:
             raise RobotLoadError(
@@ -438,18 +424,29 @@ def _limits(model: pin.Model) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nd
 
 def _home(
     model: pin.Model,
-    full_names: list[str],
+    full: pin.Model,
     q_full: np.ndarray | None,
     lower: np.ndarray,
     upper: np.ndarray,
 ) -> np.ndarray:
-    """Home posture of the (reduced) model: the full model's q0 where given, else 0."""
+    """Home posture of the (reduced) model: the full model's q0 where given, else 0.
+
+    A continuous joint's (cos θ, sin θ) in q0 becomes its angle θ (rad).
+    """
     home = np.zeros(model.nq)
     if q_full is not None:
-        # q0 of the full model: joints keep their names in the reduced model; 1-DoF only
-        for j in range(1, model.njoints):
-            full = full_names.index(model.names[j])
-            home[j - 1] = q_full[full - 1] if full - 1 < q_full.shape[0] else 0.0
+        angles = angle_configuration(full, q_full)  # one value per velocity index
+        for j in range(1, model.njoints):  # joints keep their names in the reduced model
+            joint = full.joints[full.getJointId(model.names[j])]
+            home[model.joints[j].idx_q] = angles[joint.idx_v]
+    for j in range(1, model.njoints):  # a revolute angle outside its limits: try ± 2π
+        i = model.joints[j].idx_q
+        kind = model.joints[j].shortname()
+        if "Prismatic" in kind or kind.startswith("JointModelP"):
+            continue
+        for turn in (2.0 * np.pi, -2.0 * np.pi):
+            if not lower[i] <= home[i] <= upper[i] and lower[i] <= home[i] + turn <= upper[i]:
+                home[i] += turn
     outside = (home < lower) | (home > upper)
     home[outside] = 0.5 * (lower[outside] + upper[outside])
     return home
@@ -462,8 +459,15 @@ def load_robot(
     locked_joints: Sequence[str] = (),
     locked_positions: Sequence[float] = (),
     end_effector: str = "",
+    tip: str = "",
 ) -> Robot:
-    """Load and check a fixed-base serial arm.
+    """Load and check a serial arm, reducing a larger robot to one chain.
+
+    Side branches of a gripper are locked at home, a floating base is welded at home
+    when the rest is one arm or ``tip`` is given, and with several chains ``tip`` picks
+    one (:func:`fcc_pin.model.chains.plan_chain`); each of these says so in one
+    :class:`~fcc_pin.errors.FccPinWarning` line. Continuous joints become unbounded
+    angles (:func:`fcc_pin.model.continuous.with_revolute_angles`).
 
     Args:
         name: ``"paper-2dof"`` or an ``example-robot-data`` robot name (``"ur5"``,
@@ -471,8 +475,11 @@ def load_robot(
         urdf: Path of a URDF file.
         package_dirs: Extra directories for ``package://`` mesh URIs.
         locked_joints: Joints held fixed (removed from the model), e.g. grippers.
-        locked_positions: Their positions; empty means zero.
-        end_effector: Frame for the end-effector trail; empty picks the last frame.
+        locked_positions: Their positions (rad or m); empty means zero.
+        end_effector: Frame for the end-effector trail; empty picks the last frame moved
+            by the last controlled joint.
+        tip: Last joint (or a link/frame it moves) of the chain to control; everything
+            off the root → tip chain is locked at home. Empty chooses automatically.
 
     Returns:
         The robot.
@@ -492,13 +499,18 @@ def load_robot(
     else:
         model, visual, source, q_home = _load_erd(name)
         display, where = name, f"robot.name = {name!r}"
-    full_names = list(model.names)
-    if model.joints[1].shortname() == "JointModelFreeFlyer" if model.njoints > 1 else False:
-        raise RobotLoadError(f"{where}: has a floating base; expected a fixed-base arm")
-    model, visual = _lock_joints(model, visual, locked_joints, locked_positions)
+    full = model
+    check_locked(full, locked_joints, locked_positions)
+    plan = plan_chain(full, tip, locked_joints, where)
+    for note in plan.notes:
+        warnings.warn(note, FccPinWarning, stacklevel=2)
+    q_ref = reference_configuration(full, q_home, locked_joints, locked_positions)
+    locked = [*locked_joints, *plan.locked, *([plan.base] if plan.base else [])]
+    model, visual = lock_joints(full, visual, locked, q_ref)
+    model, continuous = with_revolute_angles(model)
     _check_arm(model, where)
     lower, upper, velocity, effort = _limits(model)
-    home = _home(model, full_names, q_home, lower, upper)
+    home = _home(model, full, q_home, lower, upper)
     frames = [f.name for f in model.frames]
     if end_effector:
         if not model.existFrame(end_effector):
@@ -507,7 +519,11 @@ def load_robot(
             raise RobotLoadError(f"robot.end_effector: no frame named {end_effector!r}{hint}")
         ee = end_effector
     else:
-        ee = frames[-1]
+        # the last frame the tip moves (after a reduction, frames[-1] may be a locked
+        # branch's frame fixed to the base, such as baxter's head sensors)
+        last = model.njoints - 1
+        on_tip = [f.name for f in model.frames if f.parentJoint == last]
+        ee = on_tip[-1] if on_tip else frames[-1]
     return Robot(
         name=display,
         model=model,
@@ -521,6 +537,7 @@ def load_robot(
         end_effector_frame=ee,
         home=home,
         package_dirs=tuple(str(d) for d in package_dirs),
+        continuous=tuple(bool(c) for c in continuous),
     )
 
 
@@ -533,4 +550,5 @@ def load_robot_from_config(config: object) -> Robot:
         locked_joints=config.locked_joints,  # type: ignore[attr-defined]
         locked_positions=config.locked_positions,  # type: ignore[attr-defined]
         end_effector=config.end_effector,  # type: ignore[attr-defined]
+        tip=getattr(config, "tip", ""),
     )

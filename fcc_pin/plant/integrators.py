@@ -91,31 +91,32 @@ def rk4_final(q, v, a, h, vs, qacc, vacc, u, ext, p, tau):  # noqa: ANN001, ANN2
 
 
 @numba.njit(cache=True)
-def _solve_free(A, rhs, level, state, v, L):  # noqa: ANN001, ANN202
+def _solve_free(A, rhs, level, state, v, L, y, index):  # noqa: ANN001, ANN202
     """Solve A_FF·v_F = rhs_F − Fc_F·σ_F for the sliding joints (σ ≠ 0), v_S = 0.
 
-    Cholesky factorisation of the SPD sub-block into ``L`` (n × n work array).
+    Cholesky factorisation of the SPD sub-block into ``L`` (n × n work array); ``y`` and
+    ``index`` are length-n scratch rows (``index`` holds joint indices as floats), so
+    the solve allocates nothing.
     """
     n = v.shape[0]
-    idx = np.empty(n, dtype=np.int64)
     m = 0
     for i in range(n):
         v[i] = 0.0
         if state[i] != 0:
-            idx[m] = i
+            index[m] = i
             m += 1
     for a in range(m):
+        ia = int(index[a])
         for b in range(a + 1):
-            s = A[idx[a], idx[b]]
+            s = A[ia, int(index[b])]
             for c in range(b):
                 s -= L[a, c] * L[b, c]
             if a == b:
                 L[a, a] = np.sqrt(s)
             else:
                 L[a, b] = s / L[b, b]
-    y = np.empty(m)
     for a in range(m):
-        i = idx[a]
+        i = int(index[a])
         s = rhs[i] - level[i] * state[i]
         for c in range(a):
             s -= L[a, c] * y[c]
@@ -123,15 +124,15 @@ def _solve_free(A, rhs, level, state, v, L):  # noqa: ANN001, ANN202
     for a in range(m - 1, -1, -1):
         s = y[a]
         for c in range(a + 1, m):
-            s -= L[c, a] * v[idx[c]]
-        v[idx[a]] = s / L[a, a]
+            s -= L[c, a] * v[int(index[c])]
+        v[int(index[a])] = s / L[a, a]
 
 
 # Rows of the ``sticking`` work array (one array, so that a sub-step's kernel call
 # unboxes four arguments, not a dozen: the call overhead is the hot path's largest cost).
-Q, V, DRIVE, RHS, LEVEL, LAST_ACC, V0, MEAN_ACC, LUGRE_Z, STATE, HEADER = range(11)
+Q, V, DRIVE, RHS, LEVEL, LAST_ACC, V0, MEAN_ACC, LUGRE_Z, STATE, Y, INDEX, HEADER = range(13)
 """Row indices of the work array; rows ``A_ROW`` … hold A, then its Cholesky factor."""
-A_ROW = 11
+A_ROW = 13
 H, SUBSTEPS, LUGRE, SUBSTEP = range(4)
 """Columns of the work array's header row: sub-step h (s), sub-steps per period, LuGre
 flag (1.0/0.0) and the index of the next sub-step in the period."""
@@ -147,11 +148,11 @@ def sticking_work(n_joints: int, h: float, substeps: int, lugre: bool) -> np.nda
 
 
 @numba.njit(cache=True)
-def _settle_active_set(A, rhs, level, state, v, L, max_iter):  # noqa: ANN001, ANN202
+def _settle_active_set(A, rhs, level, state, v, L, y, index, max_iter):  # noqa: ANN001, ANN202
     """Active-set iteration: which joints stick and which slide (returns iterations)."""
     n = v.shape[0]
     for it in range(1, max_iter + 1):
-        _solve_free(A, rhs, level, state, v, L)
+        _solve_free(A, rhs, level, state, v, L, y, index)
         worst, worst_i, worst_state = 0.0, -1, 0.0
         for i in range(n):
             if state[i] != 0:
@@ -234,11 +235,12 @@ def sticking_substep(work, M, b, p):  # noqa: ANN001, ANN201
             rhs[i] = s - cogging_torque(q[i], p, i)
             level[i] = p[i, FS] if v[i] == 0.0 else coulomb_level(v[i], p, i)
             state[i] = 1.0 if v[i] > 0.0 else (-1.0 if v[i] < 0.0 else 0.0)
+    y, index = work[Y, :n], work[INDEX, :n]
     if lugre:
-        _solve_free(A, rhs, level, state, v, L)
+        _solve_free(A, rhs, level, state, v, L, y, index)
         used = 1
     else:
-        used = _settle_active_set(A, rhs, level, state, v, L, STICKING_MAX_ITERATIONS)
+        used = _settle_active_set(A, rhs, level, state, v, L, y, index, STICKING_MAX_ITERATIONS)
     for i in range(n):
         acc[i] = (v[i] - acc[i]) * inv_h
         q[i] += h * v[i]

@@ -263,14 +263,16 @@ class Plant:
             self.model, self.data, self.q, self.dq, self._work, self._p, self._drive
         )  # fmt: skip
         crba, nle, step = pin.crba, pin.nonLinearEffects, kern.sticking_substep
+        iterations = 0
         if ext.ndim == 1:
             np.add(u, ext, out=drive)
             for _ in range(self.substeps):
-                self.iterations = step(work, crba(m, d, q), nle(m, d, q, v), p)
+                iterations = step(work, crba(m, d, q), nle(m, d, q, v), p)
         else:
             for j in range(self.substeps):
                 np.add(u, ext[j], out=drive)
-                self.iterations = step(work, crba(m, d, q), nle(m, d, q, v), p)
+                iterations = step(work, crba(m, d, q), nle(m, d, q, v), p)
+        self.iterations = iterations
 
     def energy(self) -> tuple[float, float]:
         """Kinetic and potential energy (J) of the current state (Pinocchio)."""

@@ -7,8 +7,12 @@ into a Markdown report with
 - the setup and every choice the paper leaves open (read from the configs);
 - the paper's errata found by the model check;
 - per-scenario metric tables and figures;
-- every number the paper publishes (:data:`fcc_pin.experiments.reproduce.PAPER`) next to ours;
-- the controllers' orderings and whether the paper's claims hold;
+- every number the paper publishes (:data:`fcc_pin.experiments.reproduce.PAPER`) next to ours,
+  and the paper's two definitions of Var with both readings;
+- what the paper claims but never measures: transient and convergence, the TDE error δ
+  of eq. 14, smooth and jitter-free control inputs;
+- the controllers' orderings, the paper's claims (each quoted, with a verdict) and,
+  apart, our own reproduction criteria;
 - a discussion in which every sentence is computed from the measured numbers;
 - the studies of what the paper leaves open, with their figures and findings.
 
@@ -19,13 +23,19 @@ Modules, each importing only those above it:
 ========================================= ==================================================
 :mod:`~fcc_pin.report.labels`             controller labels, colours, order; captions
 :mod:`~fcc_pin.report.plotting`           pyplot-free figures, PNG output, decimation
+:mod:`~fcc_pin.report.dynamics_figures`   transient, convergence and TDE-error figures
 :mod:`~fcc_pin.report.figures`            the paper's figures and their writers
 :mod:`~fcc_pin.report.format`             numbers, table cells, pipe tables, images
 :mod:`~fcc_pin.report.comparison`         every published number next to ours, orderings
-:mod:`~fcc_pin.report.claims`             the paper's claims checked
+:mod:`~fcc_pin.report.boxplot_claims`     the paper's Fig. 14 claims checked
+:mod:`~fcc_pin.report.dynamics_claims`    its transient, TDE-error and input claims checked
+:mod:`~fcc_pin.report.claims`             the paper's claims checked (the table)
+:mod:`~fcc_pin.report.criteria`           our reproduction criteria (not the paper's)
+:mod:`~fcc_pin.report.var_definition`     Var as variance or standard deviation
+:mod:`~fcc_pin.report.dynamics_sections`  transient, TDE-error and input sections
 :mod:`~fcc_pin.report.discussion`         sentences computed from the numbers
 :mod:`~fcc_pin.report.setup_section`      section 1: setup and open choices
-:mod:`~fcc_pin.report.sections`           sections 2, 3 and 7: model check, results, studies
+:mod:`~fcc_pin.report.sections`           sections 2, 3 and 8: model check, results, studies
 :mod:`~fcc_pin.report.markdown`           the whole document (:func:`render_markdown`)
 :mod:`~fcc_pin.report.html`               Markdown → HTML page
 :mod:`~fcc_pin.report.writer`             :func:`write_report`
@@ -37,6 +47,7 @@ from __future__ import annotations
 from fcc_pin.report import figures
 from fcc_pin.report.claims import claims_table
 from fcc_pin.report.comparison import PAPER_TRIO, flatten_paper, orderings, paper_comparison
+from fcc_pin.report.criteria import criteria_table
 from fcc_pin.report.discussion import discussion
 from fcc_pin.report.html import html_page, markdown_to_html
 from fcc_pin.report.markdown import render_markdown
@@ -45,6 +56,7 @@ from fcc_pin.report.writer import write_report
 __all__ = [
     "PAPER_TRIO",
     "claims_table",
+    "criteria_table",
     "discussion",
     "figures",
     "flatten_paper",

@@ -41,6 +41,7 @@ from fcc_pin.experiments.metrics import Metrics, improvement, window_slice
 from fcc_pin.experiments.reproduce import PAPER, SCENARIOS, Reproduction
 from fcc_pin.loop.result import Result
 from fcc_pin.loop.trajectory import make_trajectory
+from fcc_pin.report.dynamics_figures import write_dynamics_figures
 from fcc_pin.report.labels import (
     CONTROLLER_STYLES,
     FIGURE_KINDS,
@@ -62,9 +63,11 @@ from fcc_pin.report.plotting import (
     save_figure,
     spans_decades,
 )
+from fcc_pin.report.study_figures import write_study_figures
 
 if TYPE_CHECKING:
     from fcc_pin.experiments.studies import Studies
+    from fcc_pin.experiments.transient import Transients
 
 __all__ = [
     "CONTROLLER_STYLES",
@@ -480,14 +483,18 @@ def write_all_figures(
     reproduction: Reproduction,
     directory: str | os.PathLike[str],
     studies: Studies | None = None,
+    transients: Transients | None = None,
 ) -> list[Path]:
-    """Write every scenario's figures plus the cross-scenario ones (and the studies').
+    """Write every scenario's figures, the cross-scenario ones, the studies' and the dynamics'.
 
     Args:
         reproduction: A :class:`~fcc_pin.experiments.reproduce.Reproduction`.
         directory: Output directory (created if missing), e.g. ``<out>/figures``.
         studies: Optional :class:`~fcc_pin.experiments.studies.Studies`; its figures are added as
             ``study_<key>.png``.
+        transients: Optional :class:`~fcc_pin.experiments.transient.Transients`: adds
+            ``transient_<start>.png`` and ``convergence.png``; ``tde_error.png`` is
+            written whenever TDC and FCC ran under significant friction.
 
     Returns:
         All PNG paths written.
@@ -506,5 +513,5 @@ def write_all_figures(
         )
     )
     if studies is not None:
-        paths += studies.write_figures(directory)
-    return paths
+        paths += write_study_figures(studies, directory)
+    return paths + write_dynamics_figures(reproduction, transients, directory)

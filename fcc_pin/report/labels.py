@@ -126,6 +126,18 @@ def caption_for(path: str | os.PathLike[str]) -> str:
         return "RMS error over the metrics window vs friction level, per controller and joint."
     if stem.startswith("study_"):
         return f"Study {stem[6:]}."
+    if stem.startswith("transient_"):
+        return (
+            f"Transient from the `{stem[10:]}` start: max |e| per 10 ms over the first two "
+            "reference cycles, TDC, NTSM and FCC (dashed: the settling band)."
+        )
+    if stem == "convergence":
+        return "RMS of e per reference cycle (mean of joints), per start, scenario and controller."
+    if stem == "tde_error":
+        return (
+            "The TDE error δ of eq. 14 for TDC and FCC, FCC's compensation f and its residual "
+            "δ − f, joint 1, around a velocity reversal under significant friction."
+        )
     scenario, _, kind = stem.rpartition("_")
     if kind in KIND_TITLES and scenario:
         number = PAPER_FIGURES.get(scenario, {}).get(kind)

@@ -2,9 +2,13 @@
 
 Sections: header and summary; 1. setup (:mod:`~fcc_pin.report.setup_section`); 2. model
 check, 3. results per scenario (:mod:`~fcc_pin.report.sections`); 4. every published
-number (:mod:`~fcc_pin.report.comparison`); 5. orderings and claims
-(:mod:`~fcc_pin.report.claims`); 6. discussion (:mod:`~fcc_pin.report.discussion`);
-7. studies (:mod:`~fcc_pin.report.sections`); appendix: the base configuration.
+number (:mod:`~fcc_pin.report.comparison`) and the two definitions of Var
+(:mod:`~fcc_pin.report.var_definition`); 5. what the paper claims but never measured:
+transient and convergence, TDE error, control inputs
+(:mod:`~fcc_pin.report.dynamics_sections`); 6. orderings, the paper's claims
+(:mod:`~fcc_pin.report.claims`) and our reproduction criteria
+(:mod:`~fcc_pin.report.criteria`); 7. discussion (:mod:`~fcc_pin.report.discussion`);
+8. studies (:mod:`~fcc_pin.report.sections`); appendix: the base configuration.
 """
 
 from __future__ import annotations
@@ -20,14 +24,18 @@ from fcc_pin.config import RunConfig, config_to_dict
 from fcc_pin.experiments.reproduce import Reproduction
 from fcc_pin.report.claims import claims_table
 from fcc_pin.report.comparison import orderings, paper_comparison
+from fcc_pin.report.criteria import criteria_table
 from fcc_pin.report.discussion import discussion
+from fcc_pin.report.dynamics_sections import inputs_section, tde_section, transient_section
 from fcc_pin.report.format import label_list, num, table, yes_no
 from fcc_pin.report.labels import controller_label, controller_order
 from fcc_pin.report.sections import model_check_section, results_section, study_section
 from fcc_pin.report.setup_section import setup_section
+from fcc_pin.report.var_definition import var_definition_section
 
 if TYPE_CHECKING:
     from fcc_pin.experiments.studies import Studies
+    from fcc_pin.experiments.transient import Transients
     from fcc_pin.model.check import ModelCheckReport
 
 __all__ = ["render_markdown"]
@@ -40,6 +48,7 @@ def render_markdown(
     directory: str | os.PathLike[str] = ".",
     figures: Sequence[str | os.PathLike[str]] = (),
     timings: Mapping[str, float] | None = None,
+    transients: Transients | None = None,
 ) -> str:
     """The report as Markdown text (figure links relative to ``directory``).
 
@@ -48,21 +57,26 @@ def render_markdown(
         studies: Optional :class:`~fcc_pin.experiments.studies.Studies`.
         model_check_report: Optional :class:`~fcc_pin.model.check.ModelCheckReport`.
         directory: Where the report will be written (for relative figure paths).
-        figures: PNG paths written by :mod:`fcc_pin.report.figures` / ``Studies.write_figures``.
+        figures: PNG paths written by :mod:`fcc_pin.report.figures` and
+            :func:`~fcc_pin.report.study_figures.write_study_figures`.
         timings: Optional extra wall times to state, label → seconds.
+        transients: Optional :class:`~fcc_pin.experiments.transient.Transients` (the
+            transient and convergence section and claims; "not testable" without).
     """
     directory = Path(directory)
     by_name = {Path(f).name: Path(f) for f in figures}
-    claims = claims_table(reproduction)
+    claims = claims_table(reproduction, transients)
+    criteria = criteria_table(reproduction)
     disc = discussion(reproduction)
     lines = [
         *_header(reproduction, timings),
-        *_summary(claims, disc),
+        *_summary(claims, criteria, disc),
         *setup_section(reproduction),
         *model_check_section(model_check_report),
         *results_section(reproduction, by_name, directory),
         *_comparison_section(reproduction),
-        *_claims_section(reproduction, claims),
+        *_measured_section(reproduction, transients, by_name, directory),
+        *_claims_section(reproduction, claims, criteria),
         *_discussion_section(disc),
         *study_section(studies, by_name, directory),
         *_appendix(reproduction.base),
@@ -87,14 +101,23 @@ def _header(reproduction: Reproduction, timings: Mapping[str, float] | None) -> 
     ]
 
 
-def _summary(claims: Sequence[Mapping[str, Any]], disc: Sequence[str]) -> list[str]:
-    """How many testable claims hold, and the discussion's first two sentences."""
+def _summary(
+    claims: Sequence[Mapping[str, Any]],
+    criteria: Sequence[Mapping[str, Any]],
+    disc: Sequence[str],
+) -> list[str]:
+    """How many of the paper's testable claims hold (ours apart), and two discussion lines."""
     tested = [c for c in claims if c["holds"] is not None]
+    ours = [c for c in criteria if c["holds"] is not None]
+    untested = len(claims) - len(tested)
     return [
         "## Summary",
         "",
         f"- {sum(1 for c in tested if c['holds'])}/{len(tested)} testable claims of the paper "
-        "hold in our measurements (section 5).",
+        "hold in our measurements (section 6.2)"
+        + (f"; {untested} could not be tested with the runs made." if untested else "."),
+        f"- {sum(1 for c in ours if c['holds'])}/{len(ours)} of our own reproduction criteria "
+        "hold (section 6.3; not the paper's claims, not counted above).",
         *(f"- {d}" for d in disc[:2]),
         "",
     ]
@@ -120,11 +143,32 @@ def _comparison_section(reproduction: Reproduction) -> list[str]:
         "",
         table(("key", "quantity", "paper", "ours", "ours / paper", "note"), rows),
         "",
+        *var_definition_section(reproduction),
     ]
 
 
-def _claims_section(reproduction: Reproduction, claims: Sequence[Mapping[str, Any]]) -> list[str]:
-    """Section 5: the controllers' ordering per scenario and the paper's claims."""
+def _measured_section(
+    reproduction: Reproduction,
+    transients: Transients | None,
+    figures: Mapping[str, Path],
+    directory: Path,
+) -> list[str]:
+    """Section 5: what the paper claims but never measures, measured."""
+    return [
+        "## 5. What the paper claims but never measures",
+        "",
+        *transient_section(transients, figures, directory),
+        *tde_section(reproduction, figures, directory),
+        *inputs_section(reproduction),
+    ]
+
+
+def _claims_section(
+    reproduction: Reproduction,
+    claims: Sequence[Mapping[str, Any]],
+    criteria: Sequence[Mapping[str, Any]],
+) -> list[str]:
+    """Section 6: the orderings, the paper's claims and our reproduction criteria."""
     metrics = reproduction.metrics
     order = [
         (
@@ -134,19 +178,34 @@ def _claims_section(reproduction: Reproduction, claims: Sequence[Mapping[str, An
         )
         for s in metrics
     ]
-    verdicts = [(c["claim"], c["where"], c["measured"], yes_no(c["holds"])) for c in claims]
+    verdicts = [
+        (c["claim"], c["where"], f"“{c['quote']}”", c["measured"], yes_no(c["holds"]))
+        for c in claims
+    ]
+    ours = [(c["criterion"], c["measured"], yes_no(c["holds"])) for c in criteria]
     return [
-        "## 5. Orderings and the paper's claims",
+        "## 6. Orderings, the paper's claims and our criteria",
         "",
-        "### Ordering per scenario",
+        "### 6.1 Ordering per scenario",
         "",
         table(
             ("scenario", "by mean RMS over joints (best first)", "by mean Var (best first)"), order
         ),
         "",
-        "### The paper's claims",
+        "### 6.2 The paper's claims",
         "",
-        table(("claim", "section", "measured", "holds"), verdicts),
+        "Each claim in the paper's words, with its section. Where the paper gives no "
+        "definition (transient, convergence, smooth, jitter, outlier, evenly distributed) the "
+        "claim column states ours.",
+        "",
+        table(("claim", "section", "the paper", "measured", "holds"), verdicts),
+        "",
+        "### 6.3 Our reproduction criteria (not the paper's claims)",
+        "",
+        "The paper compares TDC, NTSM and FCC only; it never ran IVF, FLS, CTC or a tuned FCC, "
+        "and it sets no tolerance for a reproduction. These criteria are ours.",
+        "",
+        table(("criterion", "measured", "holds"), ours),
         "",
     ]
 
@@ -154,7 +213,7 @@ def _claims_section(reproduction: Reproduction, claims: Sequence[Mapping[str, An
 def _discussion_section(disc: Sequence[str]) -> list[str]:
     """Section 6: the discussion's sentences as bullets."""
     return [
-        "## 6. Discussion (computed from the measured numbers)",
+        "## 7. Discussion (computed from the measured numbers)",
         "",
         *(f"- {d}" for d in disc),
         "",

@@ -72,8 +72,13 @@ def _errata_summary(report: ModelCheckReport) -> str:
         f"{': ' + '; '.join(unexpected) if unexpected else ''}. The printed G is off by "
         f"A·cos θ1 with A = m1(l1² − lc1²)·g/l1 = {report.gravity_error_amplitude:.4f} N·m "
         f"(least-squares coefficient over the samples: {report.gravity_error_coefficient:+.4f} "
-        "N·m): eq. 40's e1 should read m1·l1·lc1 − I1 − m1·lc1². Eq. 39's C gives the right "
-        "C·θ̇ but is not the Christoffel matrix (Ṁ − 2C is not skew-symmetric for it)."
+        "N·m): eq. 40's e1 should read m1·l1·lc1 − I1 − m1·lc1². Eq. 39's C is not an "
+        "erratum in the paper's own terms: the paper uses only the product C·θ̇, which is "
+        "right, and never claims Ṁ − 2C is skew-symmetric. It is a valid factorisation of the "
+        "Coriolis and centrifugal torques, not the Christoffel one, so Ṁ − 2C is not "
+        "skew-symmetric for it (only θ̇ᵀ(Ṁ − 2C)θ̇ = 0): it cannot be used where that property "
+        'is needed (e.g. passivity-based control). The check\'s "erratum" label on those two '
+        'rows means "differs from Pinocchio\'s Christoffel C, as expected".'
     )
 
 
@@ -189,7 +194,7 @@ def study_section(
         figures: Available PNGs by file name (each study names its figure).
         directory: Where the report is written (figure links are relative to it).
     """
-    lines = ["## 7. What the paper leaves open, measured", ""]
+    lines = ["## 8. What the paper leaves open, measured", ""]
     if studies is None:
         return [*lines, "Studies not run.", ""]
     lines += [
@@ -201,7 +206,7 @@ def study_section(
     ]
     lines += _beats_everywhere(studies) + _checks_at_a_glance(studies)
     for i, study in enumerate(studies, start=1):
-        lines += [f"### 7.{i} {study.title}", "", study.question, ""]
+        lines += [f"### 8.{i} {study.title}", "", study.question, ""]
         rows = [[_study_cell(r.get(c)) for c in study.columns] for r in study.rows]
         lines += [table(study.columns, rows), ""]
         fig = figures.get(study.figure_name)

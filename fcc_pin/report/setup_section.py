@@ -53,6 +53,11 @@ def setup_section(reproduction: Reproduction) -> list[str]:
         "",
         _controllers_table(reproduction),
         "",
+        'The paper cites no source and gives no law or gains for its NTSM ("founded on the '
+        'principles of TDE and sliding-mode control", §4); our NTSM follows Jin et al. '
+        "(IEEE TIE 2009), an attribution and a tuning of ours. The paper runs only TDC, "
+        "NTSM and FCC; IVF, FLS, CTC and `fcc-tuned` are our additions.",
+        "",
     ]
 
 
@@ -133,15 +138,15 @@ def _run_rows(reproduction: Reproduction, robot_name: str, ref_period: float) ->
         ),
         (
             "duration, samples",
-            "20 s, 20 000 samples",
+            "20,000 samples (§4.4); duration not stated",
             f"{num(sim.duration)} s, {base.n_steps} samples",
-            "",
+            "our duration; five 4-s reference cycles",
         ),
         (
             "control period L",
             "not stated",
             f"{num(sim.period * 1e3)} ms, zero-order hold",
-            "20 000 samples over 20 s",
+            "ours: with our 20 s it gives the paper's 20,000 samples",
         ),
         (
             "integration sub-steps",
@@ -181,7 +186,7 @@ def _controller_rows(fcc_cfg: Any, tdc_cfg: Any, n: int) -> list[Row]:
         ),
         (
             "fuzzy sets",
-            "five rules, shapes not stated",
+            "five Gaussian sets NB…PB (eqs. 21–22); centres and widths not stated",
             f"{fcc_cfg.n_sets} Gaussian sets, centres {centres} rad/s, width {widths} rad/s",
             f"s_max = {fcc_cfg.s_max} rad/s, width = {fcc_cfg.width} × spacing",
         ),
@@ -205,7 +210,13 @@ def _limit_rows(base: RunConfig, limits: str, ref_period: float) -> list[Row]:
             "metrics window",
             "last three cycles",
             f"last {num(window)} reference periods ({num(window * ref_period)} s)",
-            "MAV, RMS, Var of e = θ_d − θ",
+            "MAV, RMS, Var of e = θ_d − θ; Var is the variance (see section 4)",
+        ),
+        (
+            "box-plot outliers (Fig. 14)",
+            '"outside the upper and lower limits" (limits not defined)',
+            "beyond 1.5·IQR of the box",
+            "our rule (MATLAB's default)",
         ),
         ("runaway guard", "—", f"|θ̇| > {num(base.sim.max_velocity)} rad/s stops a run", ""),
     ]

@@ -8,12 +8,15 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from fcc_pin.experiments.reproduce import Reproduction
+from fcc_pin.report.dynamics_figures import write_dynamics_figures
 from fcc_pin.report.figures import write_all_figures
 from fcc_pin.report.html import html_page
 from fcc_pin.report.markdown import render_markdown
+from fcc_pin.report.study_figures import write_study_figures
 
 if TYPE_CHECKING:
     from fcc_pin.experiments.studies import Studies
+    from fcc_pin.experiments.transient import Transients
     from fcc_pin.model.check import ModelCheckReport
 
 __all__ = ["write_report"]
@@ -28,21 +31,25 @@ def write_report(
     *,
     embed_images: bool = False,
     timings: Mapping[str, float] | None = None,
+    transients: Transients | None = None,
 ) -> tuple[Path, Path]:
     """Write ``report.md`` and ``report.html`` into ``directory``.
 
     Args:
         reproduction: A :class:`~fcc_pin.experiments.reproduce.Reproduction`.
-        studies: Optional :class:`~fcc_pin.experiments.studies.Studies` (section 7).
+        studies: Optional :class:`~fcc_pin.experiments.studies.Studies` (section 8).
         model_check_report: Optional :class:`~fcc_pin.model.check.ModelCheckReport`
             (section 2); ``None`` leaves the section as "Not run".
         directory: Output directory (created if missing).
         figures: PNGs to embed, e.g. from :func:`fcc_pin.report.figures.write_all_figures`.
             ``None`` writes all figures (and the studies') into ``directory/figures``.
-            Study figures missing from a given list are written there too.
+            Study, transient and TDE-error figures missing from a given list are written
+            there too.
         embed_images: Put the PNGs into the HTML as base64 data (a self-contained
             file) instead of relative links.
         timings: Extra wall times (label → s) to state in the report's header.
+        transients: Optional :class:`~fcc_pin.experiments.transient.Transients` (the
+            transient and convergence section, its figures and claims).
 
     Returns:
         ``(report.md, report.html)`` paths.
@@ -50,7 +57,13 @@ def write_report(
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     paths = _figure_paths(reproduction, studies, directory, figures)
-    text = render_markdown(reproduction, studies, model_check_report, directory, paths, timings)
+    have = {p.name for p in paths}
+    if "tde_error.png" not in have or (transients is not None and "convergence.png" not in have):
+        written = write_dynamics_figures(reproduction, transients, directory / "figures")
+        paths += [p for p in written if p.name not in have]
+    text = render_markdown(
+        reproduction, studies, model_check_report, directory, paths, timings, transients
+    )
     md_path = directory / "report.md"
     md_path.write_text(text, encoding="utf-8")
     html_path = directory / "report.html"
@@ -77,5 +90,6 @@ def _figure_paths(
     if studies is not None:
         have = {p.name for p in paths}
         if any(s.figure_name not in have for s in studies):
-            paths += [p for p in studies.write_figures(directory / "figures") if p.name not in have]
+            written = write_study_figures(studies, directory / "figures")
+            paths += [p for p in written if p.name not in have]
     return paths

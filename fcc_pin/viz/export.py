@@ -24,7 +24,14 @@ from fcc_pin.viz.viewer import Viewer, _offline_viewer, default_viewer
 if TYPE_CHECKING:
     from fcc_pin.model.robot import Robot
 
-__all__ = ["display_inline", "export_html", "export_result_html", "inline", "scene_html"]
+__all__ = [
+    "display_inline",
+    "export_html",
+    "export_result_html",
+    "inline",
+    "scene_html",
+    "write_animations",
+]
 
 
 def scene_html(
@@ -160,3 +167,26 @@ def display_inline(viewer: Viewer | None = None, height: int = 400, static: bool
     viewer = default_viewer() if viewer is None else viewer
     display(inline(viewer, height=height, static=static))
     return viewer
+
+
+def write_animations(
+    reproduction: Any, directory: Path, controller: str = "fcc"
+) -> list[Path]:
+    """One offline HTML animation per scenario (``controller``'s run, desired as ghost).
+
+    Args:
+        reproduction: A :class:`~fcc_pin.experiments.reproduce.Reproduction`.
+        directory: Output directory; the pages go into its ``animations/``.
+        controller: Whose run to animate (the first one when absent).
+
+    Returns:
+        The HTML paths.
+    """
+    paths = []
+    (directory / "animations").mkdir(exist_ok=True)
+    for scenario, by_ctrl in reproduction.results.items():
+        name = controller if controller in by_ctrl else next(iter(by_ctrl))
+        path = directory / "animations" / f"{scenario}_{name}.html"
+        export_result_html(by_ctrl[name], path)
+        paths.append(path)
+    return paths

@@ -54,7 +54,6 @@ from fcc_pin.experiments.studies.eta import (
     SPANS,
     SPANS_QUICK,
 )
-from fcc_pin.experiments.studies.figures import study_figure
 from fcc_pin.experiments.studies.runner import InlineExecutor, Runner, RunOutcome
 from fcc_pin.experiments.studies.study import Studies, Study
 
@@ -73,7 +72,6 @@ __all__ = [
     "Studies",
     "Study",
     "run_studies",
-    "study_figure",
 ]
 
 STUDY_KEYS: tuple[str, ...] = ("eta", "integrator", "convergence", "acceleration", "initial")

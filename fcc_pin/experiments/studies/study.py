@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Iterator
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -94,23 +92,6 @@ class Studies:
             "cpu_time_s": self.cpu_time,
             "studies": {k: s.to_json() for k, s in self.studies.items()},
         }
-
-    def write_figures(self, directory: str | os.PathLike[str]) -> list[Path]:
-        """Write ``study_<key>.png`` for every study into ``directory``.
-
-        Returns:
-            The PNG paths.
-        """
-        from fcc_pin.experiments.studies.figures import study_figure
-        from fcc_pin.report.figures import save_figure
-
-        directory = Path(directory)
-        paths = []
-        for study in self.studies.values():
-            fig = study_figure(study)
-            if fig is not None:
-                paths.append(save_figure(fig, directory / study.figure_name))
-        return paths
 
 
 def clean_json(value: Any) -> Any:

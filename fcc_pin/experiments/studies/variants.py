@@ -65,10 +65,15 @@ VARIANTS: dict[str, Variant] = {
     "acceleration": Variant(
         "sensing.acceleration",
         "Source of TDE's acceleration θ̈(t − L)",
-        ("ideal", "finite-difference"),
+        ("ideal", "end-of-period", "finite-difference"),
         "TDE needs the last period's acceleration. A simulation can hand the controller "
-        "the plant's true θ̈ (`ideal`); a robot has to difference sampled positions, "
-        "(θ_k − 2θ_{k−1} + θ_{k−2})/L² (`finite-difference`).",
+        "the plant's exact mean acceleration over the last period, (θ̇_k − θ̇_{k−1})/L "
+        "(`ideal`, the default: it makes u_{k−1} − M̄·θ̈_{k−1} the period's exact mean of "
+        "u − M̄·θ̈), or its acceleration at the end of the period (`end-of-period`: exact "
+        "under `sticking`, but the explicit integrators take sgn() of a velocity that "
+        "chatters through zero there, so it does not converge with the sub-step); a robot "
+        "has to difference sampled positions, (θ_k − 2θ_{k−1} + θ_{k−2})/L² "
+        "(`finite-difference`).",
         "acceleration source",
     ),
     "initial": Variant(

@@ -1,7 +1,13 @@
-"""Figures of the studies: one per study, chosen by :func:`study_figure` from its key."""
+"""Figures of the studies: one per study, chosen by :func:`study_figure` from its key.
+
+The studies (:mod:`fcc_pin.experiments.studies`) compute; this module draws them and
+:func:`write_study_figures` saves them, so arrows point from experiments to report only.
+"""
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -9,7 +15,13 @@ import numpy as np
 from fcc_pin.experiments.studies.common import N_JOINTS, PAPER_IMPROVEMENT, SCENARIO_LEVELS, stable
 from fcc_pin.experiments.studies.study import Study
 
-__all__ = ["convergence_figure", "eta_figure", "study_figure", "variant_figure"]
+__all__ = [
+    "convergence_figure",
+    "eta_figure",
+    "study_figure",
+    "variant_figure",
+    "write_study_figures",
+]
 
 COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e")
 
@@ -49,7 +61,7 @@ def _eta_curves(study: Study, left: Any, right: Any) -> None:
 
 def eta_figure(study: Study) -> Any:
     """ΔVar% and the variance ratio against η (symlog), per membership span."""
-    from fcc_pin.report.figures import new_figure
+    from fcc_pin.report.plotting import new_figure
 
     fig = new_figure(11, 4.4, bottom=1.05, wspace=0.25)
     left, right = fig.subplots(1, 2)
@@ -84,7 +96,7 @@ def eta_figure(study: Study) -> Any:
 
 def variant_figure(study: Study) -> Any:
     """Var_FCC/Var_TDC and TDC's Var per scenario and joint, one bar per setting."""
-    from fcc_pin.report.figures import new_figure
+    from fcc_pin.report.plotting import new_figure
 
     values = study.data["values"]
     scenarios = list(SCENARIO_LEVELS)
@@ -153,7 +165,7 @@ def _convergence_panel(study: Study, ax: Any, controller: str, scenario: str, j:
 
 def convergence_figure(study: Study) -> Any:
     """Var against sub-steps (log x) per (controller, scenario) × joint, per integrator."""
-    from fcc_pin.report.figures import new_figure
+    from fcc_pin.report.plotting import new_figure
 
     groups = [(c, s) for c in study.data["controllers"] for s in study.data["scenarios"]]
     fig = new_figure(
@@ -179,3 +191,24 @@ def convergence_figure(study: Study) -> Any:
         f"{base['substeps']} sub-steps)"
     )
     return fig
+
+
+def write_study_figures(studies: Any, directory: str | os.PathLike[str]) -> list[Path]:
+    """Write ``study_<key>.png`` for every study of ``studies`` into ``directory``.
+
+    Args:
+        studies: A :class:`~fcc_pin.experiments.studies.Studies`.
+        directory: Destination directory (created if needed).
+
+    Returns:
+        The PNG paths.
+    """
+    from fcc_pin.report.plotting import save_figure
+
+    directory = Path(directory)
+    paths = []
+    for study in studies.studies.values():
+        fig = study_figure(study)
+        if fig is not None:
+            paths.append(save_figure(fig, directory / study.figure_name))
+    return paths

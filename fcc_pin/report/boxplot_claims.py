@@ -1,0 +1,127 @@
+"""The paper's claims about its box plots (§4.4, Fig. 14), each checked on our runs.
+
+Fig. 14 shows the errors of the significant-friction runs over all 20,000 samples.
+The paper draws "outliers ... outside the upper and lower limits" without saying where
+the limits are; we use the common rule (also MATLAB's default): whiskers reach the most
+extreme samples within 1.5·IQR of the box, outliers are the samples beyond. The box
+height is the IQR, "the distance between the upper and lower limits" the whisker range.
+"More evenly distributed" is read as the most symmetric box: the smallest mean |quartile
+skewness| (Q3 + Q1 − 2·Q2)/(Q3 − Q1) over the joints. Both readings are ours.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from fcc_pin.loop.result import Result
+from fcc_pin.report.comparison import PAPER_TRIO
+from fcc_pin.report.format import mean, num
+from fcc_pin.report.labels import controller_label
+
+__all__ = ["WHISKER_IQR", "box_stats", "boxplot_claims"]
+
+WHISKER_IQR = 1.5
+"""Whiskers reach this many IQRs beyond the box (our rule; the paper states none)."""
+
+_Q = "4.4"
+
+
+def box_stats(error: np.ndarray) -> dict[str, float]:
+    """Box-plot statistics of ``error`` (rad): quartiles, IQR, whisker range, outliers.
+
+    Returns:
+        ``q1``, ``median``, ``q3``, ``iqr``, ``mean``, ``whisker_range`` (rad),
+        ``outliers`` (samples beyond the whiskers) and ``skew`` (quartile skewness).
+    """
+    q1, med, q3 = np.percentile(error, [25, 50, 75])
+    iqr = q3 - q1
+    lo, hi = q1 - WHISKER_IQR * iqr, q3 + WHISKER_IQR * iqr
+    inside = error[(error >= lo) & (error <= hi)]
+    return {
+        "q1": float(q1),
+        "median": float(med),
+        "q3": float(q3),
+        "iqr": float(iqr),
+        "mean": float(np.mean(error)),
+        "whisker_range": float(inside.max() - inside.min()) if inside.size else 0.0,
+        "outliers": int(error.size - inside.size),
+        "skew": float((q3 + q1 - 2 * med) / iqr) if iqr > 0 else 0.0,
+    }
+
+
+def _row(claim: str, quote: str, measured: str, holds: bool | None) -> dict:
+    return {"claim": claim, "where": _Q, "quote": quote, "measured": measured, "holds": holds}
+
+
+def _per_joint(stats: Mapping[str, list[dict[str, float]]], key: str, fmt=num) -> str:  # noqa: ANN001
+    """``"TDC 1.2e-3, 1.1e-3; NTSM …"``: one statistic per controller and joint."""
+    return "; ".join(
+        f"{controller_label(n)} {', '.join(fmt(b[key]) for b in st)}" for n, st in stats.items()
+    )
+
+
+def boxplot_claims(results: Mapping[str, Result]) -> list[dict]:
+    """The Fig. 14 claims on the significant-friction runs (all samples).
+
+    Args:
+        results: Controller → result of the ``significant`` scenario.
+
+    Returns:
+        Claim rows (see :func:`fcc_pin.report.claims.claim_row`); none when TDC, NTSM
+        and FCC were not all run.
+    """
+    if not all(n in results for n in PAPER_TRIO):
+        return []
+    stats = {n: [box_stats(results[n].error[:, j]) for j in range(results[n].n_joints)]
+             for n in PAPER_TRIO}  # fmt: skip
+    n_samples = results["fcc"].t.shape[0]
+    iqr = {n: mean([b["iqr"] for b in st]) for n, st in stats.items()}
+    spread = {n: mean([b["whisker_range"] for b in st]) for n, st in stats.items()}
+    skew = {n: mean([abs(b["skew"]) for b in st]) for n, st in stats.items()}
+    out = {n: [b["outliers"] for b in st] for n, st in stats.items()}
+    outliers = f"outliers per joint (of {n_samples} samples): " + _per_joint(stats, "outliers")
+    tdc_q = (
+        "the TDC algorithm has the largest error distribution, with the greatest distance "
+        "between the upper and lower limits, but there are no outliers."
+    )
+    ntsm_q = (
+        "The error distribution of the NTSM algorithm is relatively stable, with a lower height "
+        "of the box and a smaller distance between the upper and lower limits, except for an "
+        "outlier in NTSM 2."
+    )
+    fcc_q = (
+        "The error distribution of the FCC algorithm is the most stable, with the lowest average "
+        "height of the box and the smallest distance between the upper and lower limits, and "
+        "there are no outliers."
+    )
+    ntsm_tighter = all(
+        a["iqr"] < b["iqr"] and a["whisker_range"] < b["whisker_range"]
+        for a, b in zip(stats["ntsm"], stats["tdc"], strict=True)
+    )
+    return [
+        _row("Fig. 14: TDC's distribution is the widest (greatest whisker range)", tdc_q,
+             "whisker range per joint (rad): " + _per_joint(stats, "whisker_range"),
+             max(spread, key=spread.get) == "tdc"),
+        _row("Fig. 14: TDC's errors have no outliers", tdc_q, outliers,
+             all(o == 0 for o in out["tdc"])),
+        _row("Fig. 14: NTSM's box and whiskers are smaller than TDC's (both joints)", ntsm_q,
+             "IQR per joint (rad): " + _per_joint(stats, "iqr"), ntsm_tighter),
+        _row("Fig. 14: NTSM has outliers on joint 2 only", ntsm_q, outliers,
+             out["ntsm"][0] == 0 and all(o > 0 for o in out["ntsm"][1:])),
+        _row("Fig. 14: FCC's box is the lowest and its whiskers the shortest (mean over joints)",
+             fcc_q,
+             "mean IQR: " + ", ".join(f"{controller_label(n)} {num(v)}" for n, v in iqr.items())
+             + " rad; mean whisker range: "
+             + ", ".join(f"{controller_label(n)} {num(v)}" for n, v in spread.items()) + " rad",
+             min(iqr, key=iqr.get) == "fcc" and min(spread, key=spread.get) == "fcc"),
+        _row("Fig. 14: FCC's errors have no outliers", fcc_q, outliers,
+             all(o == 0 for o in out["fcc"])),
+        _row("Fig. 14: FCC's errors are the most evenly distributed (most symmetric box)",
+             "the FCC algorithm has smaller and more evenly distributed kinematic errors in "
+             "each joint",
+             "mean |quartile skewness|: "
+             + ", ".join(f"{controller_label(n)} {v:.3f}" for n, v in skew.items()),
+             min(skew, key=skew.get) == "fcc"),
+    ]  # fmt: skip

@@ -1,0 +1,116 @@
+"""Our reproduction criteria: checks we set ourselves, not claims of the paper.
+
+The paper compares three controllers (TDC, NTSM, FCC) and never ran IVF, FLS, CTC or a
+tuned FCC, nor does it say how close a reproduction should come. These rows are ours and
+are kept apart from :mod:`~fcc_pin.report.claims`; the report's summary counts only the
+paper's claims.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from fcc_pin.experiments.metrics import Metrics
+from fcc_pin.experiments.reproduce import PAPER, Reproduction
+from fcc_pin.report.claims import FRICTION_SCENARIOS, best_in_all
+from fcc_pin.report.comparison import fcc_gains, orderings
+from fcc_pin.report.format import label_list, yes_no
+from fcc_pin.report.labels import controller_label, controller_order
+
+__all__ = ["CLOSE_PP", "criteria_table"]
+
+CLOSE_PP = 5.0
+"""Our improvement is "close to the paper's" within this many percentage points."""
+
+Criterion = dict[str, Any]
+"""A row: ``criterion``, ``measured`` (text) and ``holds``."""
+
+_ByScenario = Mapping[str, Mapping[str, Metrics]]
+
+
+def _row(criterion: str, measured: str, holds: bool | None) -> Criterion:
+    return {"criterion": criterion, "measured": measured, "holds": holds}
+
+
+def criteria_table(reproduction: Reproduction) -> list[Criterion]:
+    """Our reproduction criteria, each with what we measured and a verdict.
+
+    Args:
+        reproduction: A :class:`~fcc_pin.experiments.reproduce.Reproduction`.
+
+    Returns:
+        Rows with ``criterion``, ``measured`` and ``holds`` (``None``: not testable).
+    """
+    metrics = reproduction.metrics
+    return [
+        *_fcc_best_of_all(metrics),
+        *_tuned_fcc(metrics),
+        *_percentages(fcc_gains(reproduction)),
+    ]
+
+
+def _fcc_best_of_all(metrics: _ByScenario) -> list[Criterion]:
+    """Under friction FCC (defaults) is best in MAV, RMS and Var among all controllers run."""
+    verdicts, parts = [], []
+    for s in FRICTION_SCENARIOS:
+        if s not in metrics:
+            continue
+        names = list(metrics[s])
+        v = best_in_all(metrics[s], names, "fcc")
+        verdicts.append(v)
+        parts.append(f"`{s}` ({label_list(controller_order(names))}): {yes_no(v)}")
+    holds = None if not verdicts or None in verdicts else all(verdicts)
+    return [
+        _row(
+            "Under friction FCC (its defaults) is best in MAV, RMS and Var on every joint "
+            "among all controllers we run",
+            "; ".join(parts) or "no friction scenario run",
+            holds,
+        )
+    ]
+
+
+def _tuned_fcc(metrics: _ByScenario) -> list[Criterion]:
+    """FCC tuned with the baselines' protocol has the lowest mean RMS and Var under friction."""
+    parts, verdicts = [], []
+    for s in FRICTION_SCENARIOS:
+        by = metrics.get(s, {})
+        if "fcc-tuned" not in by:
+            continue
+        for field in ("RMS", "Var"):
+            best = orderings(by, field)[0]
+            verdicts.append(best == "fcc-tuned")
+            parts.append(f"`{s}` lowest mean {field}: {controller_label(best)}")
+    if not verdicts:
+        return []
+    return [
+        _row(
+            "Under friction FCC tuned with the baselines' protocol (`fcc-tuned`) has the lowest "
+            "mean RMS and Var of all controllers we run",
+            "; ".join(parts),
+            all(verdicts),
+        )
+    ]
+
+
+def _percentages(gains: Mapping[str, list[float]]) -> list[Criterion]:
+    """Our improvement percentages within ±:data:`CLOSE_PP` of the paper's."""
+    close, total, diffs = 0, 0, []
+    for s, ref in PAPER["improvement_var_pct"].items():
+        for j, p in enumerate(ref):
+            if s in gains and p is not None:
+                total += 1
+                d = gains[s][j] - p
+                diffs.append(d)
+                close += abs(d) <= CLOSE_PP
+    if not total:
+        return []
+    return [
+        _row(
+            f"FCC's variance improvements over TDC within ±{CLOSE_PP:g} percentage points of "
+            "the paper's (§4.1–4.3)",
+            f"{close}/{total} within; ours − paper from {min(diffs):+.2f} to {max(diffs):+.2f} pp",
+            close == total,
+        )
+    ]

@@ -1,0 +1,50 @@
+"""Rules of the suite itself: browser tests are required in CI; no wall-clock assertions."""
+
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+TESTS = Path(__file__).resolve().parent
+
+HIDE_CHROMIUM = """
+import os
+_access = os.access
+os.access = lambda p, m, *a, **k: False if "chrom" in str(p) else _access(p, m, *a, **k)
+"""
+
+
+def _run_browser_tests(tmp_path, ci):
+    (tmp_path / "hide_chromium.py").write_text(HIDE_CHROMIUM)
+    env = {k: v for k, v in os.environ.items() if k not in ("CI", "FCC_PIN_CHROMIUM")}
+    env["PYTHONPATH"] = os.pathsep.join([str(tmp_path), env.get("PYTHONPATH", "")])
+    if ci:
+        env["CI"] = "1"
+    return subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-p", "hide_chromium", "-p", "no:cacheprovider",
+         str(TESTS / "test_viz_browser.py")],
+        capture_output=True, text=True, env=env, cwd=tmp_path, check=False,
+    )  # fmt: skip
+
+
+def test_browser_tests_fail_in_ci_and_skip_elsewhere_without_chromium(tmp_path):
+    ci = _run_browser_tests(tmp_path, ci=True)
+    assert ci.returncode != 0, ci.stdout
+    assert "the browser tests are required in CI" in ci.stdout and "skipped" not in ci.stdout
+    local = _run_browser_tests(tmp_path, ci=False)
+    assert local.returncode == 0, local.stdout
+    assert re.search(r"\b2 skipped\b", local.stdout), local.stdout
+
+
+def test_no_test_measures_wall_clock_time():
+    # Timings belong in benchmarks/: a loaded CI machine must not fail a correct program.
+    pattern = re.compile(r"perf_counter|process_time|time\.time\(\)|\.wall_time|wall_time_s")
+    offenders = [
+        f"{path.name}:{number}"
+        for path in sorted(TESTS.glob("test_*.py"))
+        if path.name != Path(__file__).name
+        for number, line in enumerate(path.read_text().splitlines(), 1)
+        if pattern.search(line)
+    ]
+    assert not offenders, offenders
