@@ -190,7 +190,7 @@ class PlantConfig:
         engine: Physics engine of the plant: ``"pinocchio"`` (default, every option
             above) or ``"mujoco"`` (the same URDF in MuJoCo, extra ``mujoco``: viscous
             friction as joint damping, Coulomb friction as its soft ``frictionloss``;
-            see ``docs/streaming-and-mujoco.md``).
+            see the README's "MuJoCo as a second plant").
     """
 
     friction: FrictionConfig = field(default_factory=FrictionConfig)

@@ -4,7 +4,7 @@ Both engines simulate the same URDF with the same sub-step, torque hold, sensing
 controllers; they differ only in the friction law's treatment near zero velocity
 (exact set-valued Coulomb in our ``sticking`` integrator, a soft friction-loss
 constraint in MuJoCo) and in their integrators. The tolerance on every RMS is the
-friction-attributable part of our engine's error (see ``docs/streaming-and-mujoco.md``):
+friction-attributable part of our engine's error (see the README, "MuJoCo as a second plant"):
 
     |RMS_mujoco − RMS_pinocchio| ≤ RMS_F = sqrt(RMS_pinocchio(F)² − RMS_pinocchio(0)²)
 

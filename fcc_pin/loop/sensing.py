@@ -199,18 +199,4 @@ class Sensor:
             row: Row of ``reference``, ``q_log`` and ``dq_log`` holding sample ``k``
                 (the loop passes chunks of the run); ``-1`` means ``k``.
         """
-        if row < 0:
-            row = k
-        if not self.ideal:
-            _sample_realistic(
-                k, row, q, dq, acceleration, reference, obs, q_log, dq_log, self._noise_q,
-                self._noise_dq, self._count, self.acceleration == "finite-difference", self._bd,
-                self._history, 1.0 / self.period, self._inv_period_sq, self._buffer,
-                self._delay, self._filtered, self._alpha,
-            )  # fmt: skip
-        elif self.acceleration != "finite-difference":
-            _sample_ideal(row, q, dq, acceleration, reference, obs, q_log, dq_log)
-        else:
-            _sample_finite_difference(
-                row, q, dq, self._history, self._inv_period_sq, reference, obs, q_log, dq_log
-            )
+        self.bind(q, dq, acceleration, reference, obs, q_log, dq_log)(k, k if row < 0 else row)

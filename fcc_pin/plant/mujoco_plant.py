@@ -11,7 +11,7 @@ config maps onto MuJoCo's joint parameters:
   |q̇| < v_sat its force is −d·(a₀ + b·q̇)/A (A = (M⁻¹)_ii, a₀ the unconstrained
   acceleration, b = 2/(d_max·τ_ref), d the solver's impedance); beyond v_sat it is
   exactly ∓Fc. Our ``sticking`` integrator solves the set-valued law exactly instead.
-  ``docs/streaming-and-mujoco.md`` derives what this costs in RMS.
+  the README's "MuJoCo as a second plant" derives what this costs in RMS.
 
 Joint limits, contacts and MuJoCo's own actuators are off: the torque enters as
 ``qfrc_applied``, like the motor torque of our plant. What MuJoCo does not model here
