@@ -98,7 +98,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         payload = {
             "metrics": metrics.to_dict(),
             "info": result.info(),
-            "config": config_to_dict(config),
+            "config": config_to_dict(result.config),  # resolved: M̄, reference, log_every
         }
         print(json.dumps(payload, indent=2))
         return 0

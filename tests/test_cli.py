@@ -110,6 +110,8 @@ def test_simulate_json_prints_metrics_and_the_resolved_config(capsys):
     doc = json.loads(capsys.readouterr().out)
     assert doc["config"]["controller"]["name"] == "tdc"
     assert doc["config"]["plant"]["friction"]["fc"] == [5.0, 10.0]
+    assert doc["config"]["controller"]["mbar"] == 0.15  # "auto", resolved on the paper's arm
+    assert doc["config"]["sim"]["log_every"] == 1  # "auto", resolved
     assert len(doc["metrics"]["RMS"]) == 2 and doc["info"]["samples"] == 1000
 
 
