@@ -151,17 +151,8 @@ INERTIA_FLOOR = 1e-12
 """Absolute slack of the inertia checks (kg·m²): round-off of an all-but-zero tensor."""
 
 
-def _inertial_error(link: ET.Element) -> str | None:
-    """Why a link's ``<inertial>`` is physically impossible, or None when it is fine.
-
-    A rigid body has a finite mass m ≥ 0 and an inertia tensor about its centre of mass
-    that is positive semi-definite with principal moments obeying the triangle
-    inequality I₁ + I₂ ≥ I₃ (each moment is a sum of two squared distances). The checks
-    allow :data:`INERTIA_TOLERANCE` of the largest moment for rounding in the file.
-    """
-    inertial = link.find("inertial")
-    if inertial is None:
-        return None
+def _mass_error(inertial: ET.Element) -> str | None:
+    """Why an ``<inertial>``'s mass is impossible (a rigid body has a finite m ≥ 0)."""
     mass = inertial.find("mass")
     text = mass.get("value", "0") if mass is not None else "0"
     try:
@@ -172,6 +163,17 @@ def _inertial_error(link: ET.Element) -> str | None:
         return f"has mass {m}: expected a finite mass >= 0 kg"
     if m < 0.0:
         return f"has mass {m:g} kg: expected a mass >= 0 kg"
+    return None
+
+
+def _tensor_error(inertial: ET.Element) -> str | None:
+    """Why an ``<inertial>``'s inertia tensor is impossible, or None when it is fine.
+
+    The tensor about the centre of mass must be positive semi-definite with principal
+    moments obeying the triangle inequality I₁ + I₂ ≥ I₃ (each moment is a sum of two
+    squared distances). The checks allow :data:`INERTIA_TOLERANCE` of the largest moment
+    (at least :data:`INERTIA_FLOOR`) for rounding in the file.
+    """
     inertia = inertial.find("inertia")
     if inertia is None:
         return None
@@ -210,20 +212,24 @@ def _check_inertials(root: ET.Element, where: str, tensors_warn: bool = False) -
             such tensors on sensor or base links); an impossible mass is always refused.
     """
     for link in root.iter("link"):
-        reason = _inertial_error(link)
+        inertial = link.find("inertial")
+        if inertial is None:
+            continue
+        name = link.get("name", "?")
+        reason = _mass_error(inertial)
+        if reason is not None:
+            raise RobotLoadError(f"{where}: link {name!r} {reason}")
+        reason = _tensor_error(inertial)
         if reason is None:
             continue
-        message = f"{where}: link {link.get('name', '?')!r} {reason}"
-        if tensors_warn and "inertia" in reason.split(":")[0] or (
-            tensors_warn and "principal moments" in reason
-        ):
-            warnings.warn(
-                f"{message} (kept: a published model; its dynamics use this tensor as given)",
-                FccPinWarning,
-                stacklevel=4,
-            )
-            continue
-        raise RobotLoadError(message)
+        message = f"{where}: link {name!r} {reason}"
+        if not tensors_warn:
+            raise RobotLoadError(message)
+        warnings.warn(
+            f"{message} (kept: a published model; its dynamics use this tensor as given)",
+            FccPinWarning,
+            stacklevel=4,
+        )
 
 
 def _check_limits(root: ET.Element, where: str) -> None:

@@ -194,32 +194,31 @@ class Plant:
             self._v0[:] = self.dq
             self._advance(u, ext)
             if self._end_of_period:
-                self._end_state_acceleration(u, ext if ext.ndim == 1 else ext[-1])
+                self.acceleration[:] = self.forward_dynamics(u, ext if ext.ndim == 1 else ext[-1])
             else:
                 np.subtract(self.dq, self._v0, out=self.acceleration)
                 self.acceleration *= 1.0 / self.period
         self.k += 1
 
-    def _end_state_acceleration(self, u: np.ndarray, ext: np.ndarray) -> None:
-        """ABA at the end state under the period's torque (explicit schemes only)."""
-        if self._lugre:
-            kern.lugre_drive_torque(self.q, self.dq, self.lugre_z, u, ext, self._p, self._tau)
-        else:
-            kern.drive_torque(self.q, self.dq, u, ext, self._p, self._tau)
-        self.acceleration[:] = pin.aba(self.model, self.data, self.q, self.dq, self._tau)
+    def drive_torque(self, u: np.ndarray, ext: np.ndarray | None = None) -> np.ndarray:
+        """τ = u − τ_d − F(q, q̇) (N·m) at the current state: what accelerates the body.
 
-    def drive_torque(self, u: np.ndarray) -> np.ndarray:
-        """τ = u − τ_d − F(q, q̇) (N·m) at the current state: what accelerates the body."""
+        Args:
+            u: Motor torque (N·m).
+            ext: The kernels' external-torque term (−τ_d, N·m); the constant one when
+                omitted.
+        """
+        ext = self._ext if ext is None else ext
         tau = np.empty_like(self.q)
-        if self.friction.model == "lugre":
-            kern.lugre_drive_torque(self.q, self.dq, self.lugre_z, u, self._ext, self._p, tau)
+        if self._lugre:
+            kern.lugre_drive_torque(self.q, self.dq, self.lugre_z, u, ext, self._p, tau)
         else:
-            kern.drive_torque(self.q, self.dq, u, self._ext, self._p, tau)
+            kern.drive_torque(self.q, self.dq, u, ext, self._p, tau)
         return tau
 
-    def forward_dynamics(self, u: np.ndarray) -> np.ndarray:
+    def forward_dynamics(self, u: np.ndarray, ext: np.ndarray | None = None) -> np.ndarray:
         """q̈ (rad/s²) at the current state under motor torque ``u`` (single-valued friction)."""
-        return pin.aba(self.model, self.data, self.q, self.dq, self.drive_torque(u)).copy()
+        return pin.aba(self.model, self.data, self.q, self.dq, self.drive_torque(u, ext)).copy()
 
     def _advance_semi_implicit_euler(self, u: np.ndarray, ext: np.ndarray) -> None:
         m, d, q, v, tau, h, p = self.model, self.data, self.q, self.dq, self._tau, self.h, self._p

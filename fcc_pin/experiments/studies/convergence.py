@@ -255,6 +255,16 @@ def build(plan_: dict[str, Any], outcomes: Mapping[str, RunOutcome]) -> Study:
     )
 
 
+def _distances(
+    by: Mapping[tuple[str, str, str, int], Mapping],
+    groups: Sequence[Group],
+    integrator: str,
+    n: int,
+) -> dict[str, list[float]]:
+    """(Var − Var*)/Var* (%) per joint at (``integrator``, ``n``), keyed "controller/scenario"."""
+    return {f"{c}/{s}": [by[(c, s, integrator, n)][k] for k in REL_COLUMNS] for c, s in groups}
+
+
 def _agreement(
     spreads: Mapping[str, Sequence[float]], testable: bool, checks: dict[str, bool | None]
 ) -> str:
@@ -278,7 +288,7 @@ def _base_distance(
 ) -> str:
     """How far the base config's integrator and sub-steps are from Var*; sets the check."""
     integrator, n = plan_["base"]
-    dist = {f"{c}/{s}": [by[(c, s, integrator, n)][k] for k in REL_COLUMNS] for c, s in groups}
+    dist = _distances(by, groups, integrator, n)
     ok = all(_within(v, 100 * DEFAULT_TOL) for v in dist.values())
     checks["default_within_10pct"] = ok if testable else None
     detail = "; ".join(f"{g}: {_pair(v)}" for g, v in dist.items())
@@ -300,7 +310,7 @@ def _sticking_change(
     if not all((c, s, integrator, 10) in by for c, s in groups):
         checks["sticking_converged_10_to_100"] = None
         return f"`{integrator}` was not run at 10 sub-steps."
-    change = {f"{c}/{s}": [by[(c, s, integrator, 10)][k] for k in REL_COLUMNS] for c, s in groups}
+    change = _distances(by, groups, integrator, 10)
     ok = all(_within(v, 100 * STICKING_TOL, strict=True) for v in change.values())
     checks["sticking_converged_10_to_100"] = ok if testable else None
     detail = "; ".join(f"{g}: {_pair(v)}" for g, v in change.items())
@@ -321,10 +331,7 @@ def _needed_substeps(
     for integrator in plan_["integrators"]:
         grid = plan_["substeps"][integrator]
         ok = [
-            all(
-                _within([by[(c, s, integrator, n)][k] for k in REL_COLUMNS], 100 * AGREE_TOL)
-                for c, s in groups
-            )
+            all(_within(v, 100 * AGREE_TOL) for v in _distances(by, groups, integrator, n).values())
             for n in grid
         ]
         first = next((grid[i] for i in range(len(grid)) if all(ok[i:])), None)
