@@ -7,21 +7,23 @@ RMS error and the chattering measure mean|Δu| relative to TDC's (the worst join
 scenario), so FCC can be tuned with the same protocol as the baselines in
 ``benchmarks/tune_baselines.py`` (lowest mean RMS subject to mean|Δu| ≤ 2× TDC's and
 no divergence). It justifies the defaults of ``FCCConfig``.
-Usage: ``python benchmarks/sweep_fcc.py [--quick] [--fine]``.
+Usage: ``python benchmarks/sweep_fcc.py [--quick] [--fine] [--workers N]
+[--scheduler tcp://HOST:PORT] [--set KEY=VALUE ...]``. The runs go through the sweep
+engine (:func:`fcc_pin.experiments.sweep.run_points`): local processes or a Dask
+cluster; ``--set sim.duration=2`` makes a quick smoke run.
 """
 
 from __future__ import annotations
 
 import argparse
 import itertools
-import multiprocessing as mp
 
 import numpy as np
 
-from fcc_pin import compute_metrics, improvement, simulate
-from fcc_pin.config import replace
-from fcc_pin.errors import SimulationDivergedError
+from fcc_pin import improvement
+from fcc_pin.config import RunConfig, apply_overrides, config_from_dict, config_to_dict, replace
 from fcc_pin.experiments.reproduce import SCENARIOS, default_base_config, scenario_config
+from fcc_pin.experiments.sweep import run_points
 
 ETAS = (0.0, 100.0, 300.0, 1000.0, 2000.0, 5000.0, 10000.0, 30000.0, 100000.0)
 SPANS = (0.02, 0.05, 0.1, 0.2, 0.5, 1.0)
@@ -29,38 +31,49 @@ FINE_ETAS = (2000.0, 3000.0, 5000.0, 7000.0, 10000.0, 15000.0)
 FINE_SPANS = (0.1, 0.2, 0.5, 1.0, 2.0)
 
 
-def _run(job: tuple[str, str, float, float]) -> tuple[tuple[str, float, float], object]:
+def _config(job: tuple[str, str, float, float], overrides: list[str]) -> RunConfig:
     scenario, name, eta, s_max = job
-    config = scenario_config(default_base_config(), scenario, name)
+    base = config_from_dict(apply_overrides(config_to_dict(default_base_config()), overrides))
+    config = scenario_config(base, scenario, name)
     if name == "fcc":
         config = replace(config, **{"controller.eta": eta, "controller.s_max": s_max})
-    try:
-        m = compute_metrics(simulate(config))
-    except SimulationDivergedError:
-        return (scenario, eta, s_max), None
-    return (scenario, eta, s_max), m
+    return config
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--quick", action="store_true", help="coarser grid")
     parser.add_argument("--fine", action="store_true", help="the grid around the optimum")
+    parser.add_argument("--workers", type=int, default=2, help="local processes (default 2)")
+    parser.add_argument("--scheduler", help="run on this Dask scheduler (tcp://host:port)")
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override for every run, e.g. sim.duration=2",
+    )
     args = parser.parse_args()
     etas = FINE_ETAS if args.fine else (ETAS[::2] if args.quick else ETAS)
     spans = FINE_SPANS if args.fine else (SPANS[::2] if args.quick else SPANS)
     jobs = [(s, "tdc", 0.0, 0.0) for s in SCENARIOS]
     jobs += [(s, "fcc", e, w) for s, e, w in itertools.product(SCENARIOS, etas, spans)]
-    with mp.get_context("spawn").Pool(2) as pool:
-        out = dict(pool.map(_run, jobs))
-    tdc = {s: out[(s, 0.0, 0.0)] for s in SCENARIOS}
-    print(f"{'eta':>8} {'s_max':>6}  " + "  ".join(f"{s + ' ΔVar% j1/j2':>22}" for s in SCENARIOS)
-          + f"  {'mean ΔVar%':>10} {'mean RMS':>10} {'worst RMS':>10} {'Δu/TDC':>7}")
+    outcomes = run_points(
+        [_config(job, args.set) for job in jobs], workers=args.workers, scheduler=args.scheduler
+    )
+    out = {(s, e, w): o for (s, _name, e, w), o in zip(jobs, outcomes, strict=True)}
+    tdc = {s: out[(s, 0.0, 0.0)].metrics for s in SCENARIOS}
+    print(
+        f"{'eta':>8} {'s_max':>6}  "
+        + "  ".join(f"{s + ' ΔVar% j1/j2':>22}" for s in SCENARIOS)
+        + f"  {'mean ΔVar%':>10} {'mean RMS':>10} {'worst RMS':>10} {'Δu/TDC':>7}"
+    )
     for eta, s_max in itertools.product(etas, spans):
         cells, gains, rms, chatter = [], [], [], []
         for s in SCENARIOS:
-            m = out[(s, eta, s_max)]
-            if m is None:
-                cells.append(f"{'diverged':>22}")
+            m = out[(s, eta, s_max)].metrics
+            if m is None:  # diverged, or failed (the status says which)
+                cells.append(f"{out[(s, eta, s_max)].status:>22}")
                 gains.append(np.nan)
                 continue
             g = improvement(tdc[s].Var, m.Var)
@@ -70,9 +83,12 @@ def main() -> None:
             cells.append(f"{g[0]:10.2f} /{g[1]:10.2f}")
         worst = max(rms) if len(rms) == 2 * len(SCENARIOS) else np.nan
         mean = np.mean(rms) if len(rms) == 2 * len(SCENARIOS) else np.nan
-        print(f"{eta:8g} {s_max:6g}  " + "  ".join(cells)
-              + f"  {np.mean(gains):10.2f} {mean:10.3e} {worst:10.3e}"
-              + f" {max(chatter, default=np.nan):7.2f}")
+        print(
+            f"{eta:8g} {s_max:6g}  "
+            + "  ".join(cells)
+            + f"  {np.mean(gains):10.2f} {mean:10.3e} {worst:10.3e}"
+            + f" {max(chatter, default=np.nan):7.2f}"
+        )
 
 
 if __name__ == "__main__":

@@ -19,8 +19,12 @@ Protocol (the same for every baseline):
   to show what a perfect rigid-body model buys and what friction costs.
 
 Run: ``PYTHONPATH=. python benchmarks/tune_baselines.py [--processes 2] [--quick]
-[--json out.json] [--set KEY=VALUE ...]``. It prints one table per controller (best
-first) and a summary; a full run is 750 simulations, ~4.5 min on 2 processes.
+[--json out.json] [--set KEY=VALUE ...] [--scheduler tcp://HOST:PORT]``. It prints one
+table per controller (best first) and a summary; a full run is 750 simulations, ~4.5
+min on 2 processes. The runs go through the sweep engine
+(:func:`fcc_pin.experiments.sweep.run_points`) in two rounds (everything that does not
+depend on a winner, then NTSM's stage 2 and the TDC reference at k2 + κ*), on local
+processes or, with ``--scheduler``, a Dask cluster.
 
 Caveat: the winners sit at the chattering bound with high gains (NTSM K1 = 1e4, FLS
 κ = 1500) that are tuned for ideal sensing; with differentiated encoder signals or a
@@ -34,19 +38,15 @@ import argparse
 import itertools
 import json
 import math
-import multiprocessing
 import time
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
-from fcc_pin.config import load_config
+from fcc_pin.config import RunConfig, load_config
 from fcc_pin.controllers import CONTROLLERS
-from fcc_pin.errors import SimulationDivergedError
-from fcc_pin.experiments.metrics import compute_metrics
-from fcc_pin.loop.simulation import simulate
-from fcc_pin.model.robot import load_robot_from_config
+from fcc_pin.experiments.sweep import RunOutcome, run_points
 
 SCENARIOS = (0.0, 50.0, 100.0)
 """fv = fc (N·m·s/rad and N·m) of the paper's three friction scenarios."""
@@ -87,34 +87,53 @@ QUICK = {
 }  # fmt: skip
 QUICK_STAGE2 = {"K2": (100, 1000), "rho": (0.5,)}
 
-_ROBOT: Any = None
+Job = tuple[str, dict[str, float]]
+"""A controller name and its parameter set."""
 
 
-def evaluate(job: tuple[str, dict[str, float]]) -> dict[str, Any]:
-    """Run one parameter set in every scenario; return per-scenario metrics."""
-    global _ROBOT
+def job_configs(job: Job) -> list[RunConfig]:
+    """The runs of one parameter set: one config per friction scenario."""
     name, params = job
-    rows = []
+    configs = []
     for f in SCENARIOS:
         overrides = [*BASE, f"controller.name={name}", f"plant.friction.fv={f}",
                      f"plant.friction.fc={f}"]  # fmt: skip
         overrides += [f"controller.{k}={v}" for k, v in params.items()]
-        config = load_config(None, overrides)
-        if _ROBOT is None:
-            _ROBOT = load_robot_from_config(config.robot)
-        try:  # simulate resolves M̄ = "auto" (0.15 on this arm) and copies the model for ctc
-            result = simulate(config, robot=_ROBOT)
-        except SimulationDivergedError as exc:
-            rows.append({"friction": f, "diverged": f"t = {exc.time:.3f} s"})
-            continue
-        m = compute_metrics(result)
-        finite = all(math.isfinite(x) for x in m.RMS + m.mean_du)
-        rows.append({
-            "friction": f, "diverged": "" if finite else "non-finite", "RMS": m.RMS,
-            "MAV": m.MAV, "mean_du": m.mean_du, "max_u": m.max_u,
-            "saturated": int(np.sum(result.saturation_count)),
-        })  # fmt: skip
-    return {"controller": name, "params": params, "scenarios": rows}
+        configs.append(load_config(None, overrides))  # M̄ = "auto" is 0.15 on this arm
+    return configs
+
+
+def scenario_row(friction: float, outcome: RunOutcome) -> dict[str, Any]:
+    """One scenario's entry: metrics, or why the run has none."""
+    if outcome.status == "diverged":
+        return {"friction": friction, "diverged": f"t = {outcome.diverged_at:.3f} s"}
+    if outcome.metrics is None:
+        return {"friction": friction, "diverged": f"error: {outcome.error}"}
+    m = outcome.metrics
+    finite = all(math.isfinite(x) for x in m.RMS + m.mean_du)
+    return {
+        "friction": friction, "diverged": "" if finite else "non-finite", "RMS": m.RMS,
+        "MAV": m.MAV, "mean_du": m.mean_du, "max_u": m.max_u,
+        "saturated": int(np.sum(outcome.saturation)),
+    }  # fmt: skip
+
+
+def evaluate_all(jobs: list[Job], engine: dict[str, Any]) -> list[dict[str, Any]]:
+    """Run every job in every scenario with one :func:`run_points` call; input order.
+
+    Args:
+        jobs: The parameter sets.
+        engine: ``run_points`` options (``workers``, ``scheduler``).
+    """
+    configs = [c for job in jobs for c in job_configs(job)]
+    outcomes = run_points(configs, **engine)
+    n = len(SCENARIOS)
+    return [
+        {"controller": name, "params": params,
+         "scenarios": [scenario_row(f, o) for f, o in
+                       zip(SCENARIOS, outcomes[k * n : (k + 1) * n], strict=True)]}
+        for k, (name, params) in enumerate(jobs)
+    ]  # fmt: skip
 
 
 def judge(entry: dict[str, Any], reference: dict[str, Any]) -> dict[str, Any]:
@@ -139,11 +158,6 @@ def grid(space: dict[str, Sequence[float]]) -> list[dict[str, float]]:
     """All combinations of a parameter grid."""
     keys = list(space)
     return [dict(zip(keys, values, strict=True)) for values in itertools.product(*space.values())]
-
-
-def run_all(jobs: list[tuple[str, dict[str, float]]], pool: Any) -> list[dict[str, Any]]:
-    """Evaluate jobs in the pool, preserving order."""
-    return list(pool.map(evaluate, jobs, chunksize=1))
 
 
 def fmt_params(params: dict[str, float]) -> str:
@@ -192,39 +206,50 @@ def main(argv: Sequence[str] | None = None) -> None:
         metavar="KEY=VALUE",
         help="extra config override for every run (e.g. sensing.delay=1)",
     )
+    parser.add_argument("--scheduler", help="run on this Dask scheduler (tcp://host:port)")
     args = parser.parse_args(argv)
-    BASE.extend(args.set)  # before the pool forks, so workers see it
+    BASE.extend(args.set)
     grids, stage2 = (QUICK, QUICK_STAGE2) if args.quick else (GRIDS, NTSM_STAGE2)
+    engine: dict[str, Any] = (
+        {"scheduler": args.scheduler} if args.scheduler else {"workers": args.processes}
+    )
 
     started = time.perf_counter()
-    everything: dict[str, list[dict[str, Any]]] = {}
-    with multiprocessing.get_context("fork").Pool(args.processes) as pool:
-        reference = evaluate(("tdc", {}))
-        ref_judged = judge(dict(reference), reference)
-        everything["tdc"] = [ref_judged]
-        fcc = judge(evaluate(("fcc", {})), reference)
-        everything["fcc"] = [fcc]
-        for name in ("ivf", "fls", "ntsm"):
-            entries = [judge(e, reference) for e in run_all(
-                [(name, p) for p in grid(grids[name])], pool)]  # fmt: skip
-            if name == "ntsm":
-                seeds = sorted((e for e in entries if e["feasible"]), key=lambda e: e["score"])
-                jobs = []
-                for seed in seeds[:3]:
-                    for extra in grid(stage2):
-                        jobs.append((name, {**seed["params"], **extra}))
-                entries += [judge(e, reference) for e in run_all(jobs, pool)]
-            everything[name] = entries
-        ctc_jobs = [("ctc", {"model_error": eps}) for eps in (0.0, 0.1, -0.1)]
-        everything["ctc"] = [judge(e, reference) for e in run_all(ctc_jobs, pool)]
-        # Reference point: what the winning FLS gain does as a plain TDC gain (k2 + κ).
-        fls_best = best(everything["fls"])
-        if fls_best is not None:
-            k2 = 70.0 + fls_best["params"]["kappa"]
-            everything["tdc (k2 = 70 + kappa*)"] = [judge(evaluate(("tdc", {"k2": k2})), reference)]
+    # Round 1: everything that does not depend on a winner, in one sweep.
+    ctc_jobs: list[Job] = [("ctc", {"model_error": eps}) for eps in (0.0, 0.1, -0.1)]
+    groups: dict[str, list[Job]] = {"tdc": [("tdc", {})], "fcc": [("fcc", {})]}
+    groups.update({name: [(name, p) for p in grid(grids[name])] for name in ("ivf", "fls", "ntsm")})
+    groups["ctc"] = ctc_jobs
+    flat = evaluate_all([job for jobs in groups.values() for job in jobs], engine)
+    raw: dict[str, list[dict[str, Any]]] = {}
+    for name, jobs in groups.items():
+        raw[name], flat = flat[: len(jobs)], flat[len(jobs) :]
+    reference = raw["tdc"][0]
+    ref_judged = judge(dict(reference), reference)
+    everything: dict[str, list[dict[str, Any]]] = {"tdc": [ref_judged]}
+    for name in ("fcc", "ivf", "fls", "ntsm"):
+        everything[name] = [judge(e, reference) for e in raw[name]]
+    # Round 2: NTSM's (K2, ρ) around the three best feasible stage-1 points, and what the
+    # winning FLS gain does as a plain TDC gain (k2 + κ).
+    seeds = sorted((e for e in everything["ntsm"] if e["feasible"]), key=lambda e: e["score"])
+    stage2_jobs: list[Job] = [
+        ("ntsm", {**seed["params"], **extra}) for seed in seeds[:3] for extra in grid(stage2)
+    ]
+    fls_best = best(everything["fls"])
+    tdc_jobs: list[Job] = [] if fls_best is None else [
+        ("tdc", {"k2": 70.0 + fls_best["params"]["kappa"]})
+    ]  # fmt: skip
+    second = evaluate_all(stage2_jobs + tdc_jobs, engine) if stage2_jobs or tdc_jobs else []
+    everything["ntsm"] += [judge(e, reference) for e in second[: len(stage2_jobs)]]
+    everything["ctc"] = [judge(e, reference) for e in raw["ctc"]]
+    if tdc_jobs:
+        everything["tdc (k2 = 70 + kappa*)"] = [judge(second[-1], reference)]
 
     print(f"TDC reference (paper gains): {fmt_params({})}")
     for r in reference["scenarios"]:
+        if r["diverged"]:
+            print(f"  f={r['friction']:g}: no metrics ({r['diverged']})")
+            continue
         print(
             f"  f={r['friction']:g}: RMS {np.round(r['RMS'], 6)} rad, "
             f"mean|du| {np.round(r['mean_du'], 4)} N·m/sample"

@@ -29,6 +29,7 @@ from fcc_pin.errors import (
     SimulationDivergedError,
 )
 from fcc_pin.experiments.metrics import Metrics, compute_metrics, improvement
+from fcc_pin.loop.batch import simulate_batch
 from fcc_pin.loop.result import Result
 from fcc_pin.loop.simulation import simulate
 from fcc_pin.model.robot import Robot, load_robot, load_robot_from_config
@@ -90,4 +91,5 @@ __all__ = [
     "make_controller",
     "replace",
     "simulate",
+    "simulate_batch",
 ]

@@ -19,19 +19,25 @@ def _progress(message: str) -> None:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from fcc_pin.experiments import substep_check
     from fcc_pin.experiments.reproduce import (
+        Job,
         format_table,
         process_pool,
-        run_reproduction,
+        reproduction_configs,
+        reproduction_from,
+        run_configs,
+        run_progress,
         staged_output,
+        start_jobs,
         write_reproduction,
     )
     from fcc_pin.experiments.studies import run_studies
-    from fcc_pin.experiments.transient import run_transients
+    from fcc_pin.experiments.transient import transient_configs, transients_from
     from fcc_pin.model.check import check_model
     from fcc_pin.report import write_report
-    from fcc_pin.report.figures import write_all_figures
-    from fcc_pin.viz.export import write_animations
+    from fcc_pin.report.render import figure_jobs
+    from fcc_pin.viz.export import animation_targets, export_results_html
 
     base = load_config(args.config, args.set)
     with staged_output(args.out, args.force) as staging:
@@ -39,37 +45,61 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         timings: dict[str, float] = {}
         _progress(f"reproducing Sun, Liang & Wan (2023), Section 4 → {args.out}/")
         with process_pool(args.jobs) as pool:
-            reproduction = run_reproduction(base, progress=_progress, executor=pool)
-            timings["reproduction (s)"] = time.perf_counter() - started
-            _progress("measuring the transients (TDC, NTSM, FCC from rest and from an offset)")
-            mark = time.perf_counter()
-            transients = run_transients(base, executor=pool, reproduction=reproduction)
-            timings["transients (s)"] = time.perf_counter() - mark
+            # One submission: the paper's runs, the transients and the sub-step check run
+            # as lockstep batches on every core, with no barrier between them.
+            paper = reproduction_configs(base)
+            starts = transient_configs(base, reused=paper)
+            fine = substep_check.plan(base)
+            configs = {**{("paper", *k): c for k, c in paper.items()},
+                       **{("transient", *k): c for k, c in starts.items()},
+                       **{("sub-step check", *k): c for k, c in fine.items()}}  # fmt: skip
+            results = run_configs(configs, pool, run_progress(_progress, len(configs)))
+            part = {name: {k[1:]: r for k, r in results.items() if k[0] == name}
+                    for name in ("paper", "transient", "sub-step check")}  # fmt: skip
+            reproduction = reproduction_from(base, part["paper"])
+            transients = transients_from(base, part["transient"], reproduction)
+            check = substep_check.build(base, reproduction, part["sub-step check"])
+            timings["paper runs, transients and sub-step check (s)"] = (
+                time.perf_counter() - started
+            )
             studies = None
-            if not args.no_studies:
+            if args.studies and not args.no_studies:
                 _progress("measuring what the paper leaves open (η, integrator, q̈ source, start)")
                 mark = time.perf_counter()
                 studies = run_studies(base, executor=pool, progress=_progress, quick=args.quick)
                 timings["studies (s)"] = time.perf_counter() - mark
-        mark = time.perf_counter()
-        write_reproduction(reproduction, staging)
-        figures = write_all_figures(
-            reproduction, staging / "figures", studies=studies, transients=transients
-        )
-        (staging / "transients.json").write_text(json.dumps(transients.to_json(), indent=2) + "\n")
-        if studies is not None:
-            (staging / "studies.json").write_text(json.dumps(studies.to_json(), indent=2) + "\n")
-        write_animations(reproduction, staging)
-        timings["figures and animations (s)"] = time.perf_counter() - mark
+            # The pool draws the figures and the animations (one job: the viewer's imports
+            # once), longest first, then writes the runs; meanwhile this process checks the
+            # model and writes the JSON files.
+            _progress("drawing the figures and animations, writing the runs")
+            mark = time.perf_counter()
+            jobs = figure_jobs(reproduction, staging / "figures", studies, transients)
+            pages = Job(export_results_html, (animation_targets(reproduction, staging),), 1.5)
+            outputs = start_jobs([pages, *jobs], pool)
+            model_check = check_model()
+            (staging / "transients.json").write_text(
+                json.dumps(transients.to_json(), indent=2) + "\n"
+            )
+            (staging / "substep_check.json").write_text(
+                json.dumps(check.to_json(), indent=2) + "\n"
+            )
+            if studies is not None:
+                (staging / "studies.json").write_text(
+                    json.dumps(studies.to_json(), indent=2) + "\n"
+                )
+            write_reproduction(reproduction, staging, executor=pool)
+            figures = [path for paths in outputs()[1:] for path in paths]
+            timings["figures and animations (s)"] = time.perf_counter() - mark
         timings["total (s)"] = time.perf_counter() - started
         write_report(
             reproduction,
             studies,
-            check_model(),
+            model_check,
             staging,
             figures,
             timings=timings,
             transients=transients,
+            substep_check=check,
         )
         _progress(f"wrote {len(figures)} figures, report.md/html, one HTML animation per scenario")
     print(format_table(reproduction))
@@ -156,6 +186,72 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from fcc_pin.experiments.sweep import ProgressBar, build_spec, check_metric, run_sweep
+    from fcc_pin.report.sweep_figures import write_sweep_figures
+
+    base = load_config(args.config, args.set)
+    spec = build_spec(
+        base,
+        grid=args.grid,
+        random=args.random,
+        lhs=args.lhs,
+        samples=args.samples,
+        sample_seed=args.sample_seed,
+        seeds=args.seeds,
+    )
+    check_metric(args.metric)
+    bar = ProgressBar()
+    where = args.scheduler or (f"{args.workers} local workers" if args.workers else "local workers")
+
+    def start(todo: int, done: int) -> None:
+        bar.initial = done
+        _progress(
+            f"sweep: {todo + done} points, {todo} to run ({done} already done) on {where} "
+            f"→ {args.out}/"
+        )
+
+    try:
+        run = run_sweep(
+            spec,
+            base,
+            args.out,
+            force=args.force,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            batch_size=args.batch_size,
+            progress=bar,
+            on_start=start,
+        )
+    finally:
+        bar.close()
+    figures = write_sweep_figures(run, f"{args.out}/figures", metric=args.metric)
+    print(run.summary())
+    for path in figures:
+        print(f"wrote {path}")
+    return 0
+
+
+def _cmd_stability(args: argparse.Namespace) -> int:
+    from fcc_pin.experiments.stability import format_table, run_stability, settings_from
+    from fcc_pin.report.stability_figures import check_output, write_stability_output
+
+    settings = settings_from(args.duration, args.rtol, args.s_max, args.workers)
+    base = load_config(args.config, args.set)
+    if args.out:
+        check_output(args.out, args.force)  # refuse before minutes of runs, not after
+    report = run_stability(base, settings, region=bool(args.out),
+                           progress=None if args.json else _progress)  # fmt: skip
+    paths = write_stability_output(report, args.out, args.force) if args.out else []
+    if args.json:
+        print(json.dumps(report.to_json(), indent=2))
+        return 0
+    print(format_table(report))
+    for path in paths:
+        print(f"wrote {path}")
+    return 0
+
+
 def _cmd_check_model(args: argparse.Namespace) -> int:
     from fcc_pin.model.check import check_model
 
@@ -191,7 +287,11 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", default="results", metavar="DIR", help="output directory")
     rep.add_argument("--force", action="store_true", help="replace an existing --out")
     rep.add_argument("--jobs", type=int, default=None, help="worker processes (default: cores)")
-    rep.add_argument("--no-studies", action="store_true", help="skip the open-choice studies")
+    rep.add_argument("--studies", action="store_true",
+                     help="also run the open-choice studies (η, integrator, convergence over "
+                          "5-100 sub-steps, q̈ source, start): a few minutes")  # fmt: skip
+    rep.add_argument("--no-studies", action="store_true",
+                     help="skip the open-choice studies (the default; kept for old scripts)")
     rep.add_argument("--quick", action="store_true", help="shorter open-choice studies")
     rep.set_defaults(func=_cmd_reproduce)
 
@@ -212,6 +312,60 @@ def build_parser() -> argparse.ArgumentParser:
         "--time-scale", type=float, default=1.0, help="animation speed (0.5 = half speed)"
     )
     sim.set_defaults(func=_cmd_simulate)
+
+    swp = sub.add_parser("sweep", help="run a grid or sampled sweep of config keys, resumably")
+    config_args(swp)
+    swp.add_argument(
+        "--grid",
+        action="append",
+        default=[],
+        metavar="KEY=V1,V2|A:B:N|log:A:B:N",
+        help="values of a key (TOML, as --set), n from a to b, or n geometric; "
+        "several --grid give their product",
+    )
+    swp.add_argument(
+        "--random",
+        action="append",
+        default=[],
+        metavar="KEY=LO:HI",
+        help="uniform samples of a key in [lo, hi) (log:LO:HI: in log space)",
+    )
+    swp.add_argument(
+        "--lhs",
+        action="append",
+        default=[],
+        metavar="KEY=LO:HI",
+        help="Latin-hypercube samples of a key (log:LO:HI: in log space)",
+    )
+    swp.add_argument("--samples", type=int, default=None, help="draws for --random/--lhs")
+    swp.add_argument("--sample-seed", type=int, default=0, help="seed of the draws (default 0)")
+    swp.add_argument("--seeds", type=int, default=None, help="replicate with sim.seed = 0..N-1")
+    swp.add_argument("--out", required=True, metavar="DIR", help="output directory (resumable)")
+    swp.add_argument("--force", action="store_true", help="start over in a DIR of another sweep")
+    swp.add_argument("--workers", type=int, default=None, help="local processes (default: cores)")
+    swp.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on this Dask scheduler")
+    swp.add_argument("--batch-size", type=int, default=None, help="runs per batch (default: auto)")
+    swp.add_argument(
+        "--metric",
+        default="RMS",
+        help="what the figure colours: RMS (mean over joints), RMS_j1, RMS_max, MAV, Var, "
+        "max_u, mean_du (default RMS)",
+    )
+    swp.set_defaults(func=_cmd_sweep)
+
+    stab = sub.add_parser("stability", help="largest stable η, L, delay and M̄ range of TDC/FCC")
+    config_args(stab)
+    stab.add_argument("--s-max", type=float, nargs="+", default=None, metavar="S",
+                      help="membership spans s_max of the η search (rad/s)")  # fmt: skip
+    stab.add_argument("--out", metavar="DIR", help="write stability.json, table.txt and the "
+                      "(η, L) figure into DIR")  # fmt: skip
+    stab.add_argument("--force", action="store_true", help="replace an existing --out")
+    stab.add_argument("--json", action="store_true", help="print only the JSON")
+    stab.add_argument("--workers", type=int, default=None, help="local processes (default: cores)")
+    stab.add_argument("--duration", type=float, default=None, metavar="S",
+                      help="simulated seconds per run (default 20)")  # fmt: skip
+    stab.add_argument("--rtol", type=float, default=None, help="bracket tolerance (default 0.05)")
+    stab.set_defaults(func=_cmd_stability)
 
     chk = sub.add_parser("check-model", help="closed form (eqs. 38-41) vs Pinocchio")
     chk.add_argument("--states", type=int, default=1000, help="random states (default 1000)")

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 import umsgpack
 
-from fcc_pin import Result, compute_metrics
+from fcc_pin import Result, compute_metrics, load_config, simulate
 from fcc_pin.cli import main
 from fcc_pin.experiments.reproduce import PAPER
 
@@ -200,3 +200,25 @@ def test_check_model_shows_the_errata():
                           capture_output=True, text=True, check=False)  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     assert "DIFFERS (erratum)" in proc.stdout and "7.357" in proc.stdout
+
+
+def test_reproduce_checks_its_own_numbers_at_half_the_substep(reproduced):
+    out, doc, _ = reproduced
+    check = json.loads((out / "substep_check.json").read_text())
+    assert check["substeps"] == 10 and len(check["rows"]) == 4
+    for row in check["rows"]:
+        scenario, ctrl = row["scenario"], row["controller"]
+        assert row["var_n"] == doc["scenarios"][scenario][ctrl]["Var"]  # the reported runs
+        change = [100 * (f - c) / f for f, c in zip(row["var_2n"], row["var_n"], strict=True)]
+        assert row["change_pct"] == pytest.approx(change, rel=1e-12)
+        assert row["estimated_distance_pct"] == pytest.approx([-2 * c for c in change])
+    # The 20-sub-step runs are simulate()'s, bit for bit.
+    row = check["rows"][1]
+    config = load_config(None, [*SHORT[1::2], f"controller.name={row['controller']}",
+                                f"plant.friction.fv={doc['scenario_friction'][row['scenario']]['fv']}",
+                                f"plant.friction.fc={doc['scenario_friction'][row['scenario']]['fc']}",
+                                "sim.substeps=20"])  # fmt: skip
+    assert compute_metrics(simulate(config)).Var == row["var_2n"]
+    report = (out / "report.md").read_text()
+    assert "Convergence check of this report's numbers" in report
+    assert "`fcc-pin reproduce --studies` runs them" in report

@@ -15,7 +15,7 @@ import pytest
 from fcc_pin.config import load_config
 from fcc_pin.controllers import CONTROLLERS
 from fcc_pin.errors import FccPinError
-from fcc_pin.experiments.reproduce import PAPER, Reproduction, run_reproduction
+from fcc_pin.experiments.reproduce import PAPER, Reproduction, process_pool, run_reproduction
 from fcc_pin.experiments.studies import STUDY_KEYS, InlineExecutor, run_studies
 from fcc_pin.experiments.transient import run_transients
 from fcc_pin.model.check import check_model
@@ -37,6 +37,7 @@ from fcc_pin.report.figures import (
     write_all_figures,
     write_scenario_figures,
 )
+from fcc_pin.viz.export import write_animations
 
 QUICK = ["sim.duration=4", "metrics.window_periods=0.5"]
 
@@ -102,6 +103,21 @@ def test_every_figure_is_a_readable_png(written: dict) -> None:
         assert path.stat().st_size > 15_000, path.name
     if "matplotlib.pyplot" in sys.modules:  # no figure leaked into pyplot's global state
         assert sys.modules["matplotlib.pyplot"].get_fignums() == []
+
+
+def test_a_process_pool_draws_the_same_figures_in_the_same_order(
+    written: dict, tmp_path: Path
+) -> None:
+    rep, serial = written["rep"], written["figures"]
+    with process_pool(2) as pool:
+        figures = write_all_figures(rep, tmp_path / "figures", studies=written["studies"],
+                                    transients=written["transients"], executor=pool)  # fmt: skip
+        pages = write_animations(rep, tmp_path, executor=pool)
+    assert [p.name for p in figures] == [p.name for p in serial]
+    for ours, theirs in zip(figures, serial, strict=True):
+        assert ours.read_bytes() == theirs.read_bytes(), ours.name
+    assert [p.name for p in pages] == [f"{s}_fcc.html" for s in rep.results]
+    assert all(p.stat().st_size > 100_000 for p in pages)
 
 
 def test_report_has_a_row_for_every_published_number(written: dict) -> None:
@@ -281,7 +297,7 @@ def test_report_writes_its_own_figures_and_embeds_them(written: dict, tmp_path: 
     html_text = html_path.read_text(encoding="utf-8")
     assert html_text.count('<img src="data:image/png;base64,') == len(names)
     text = md.read_text(encoding="utf-8")
-    assert "| MINE |" in text and "Studies not run." in text
+    assert "| MINE |" in text and "studies (η and s_max, integrator, convergence" in text
     assert "`improvement_var_pct.none.j1`" in text  # row kept, value n/a
     row = (
         "| `improvement_var_pct.none.j1` | FCC variance improvement over TDC, `none`, joint 1 (%) |"

@@ -107,6 +107,15 @@ class Controller(abc.ABC):
     name: ClassVar[str] = ""
     trace_names: ClassVar[tuple[str, ...]] = ()
     """Internal signals the law can log, one channel each (per joint)."""
+    batch_law: ClassVar[Any] = None
+    """The compiled law over a batch of controllers of this class, or ``None``.
+
+    Signature ``law(obs, *arguments, row, log, out, active)``: ``obs`` of shape
+    ``(B, OBS_ROWS, n)``, each of :meth:`batch_arguments` stacked along a new first axis,
+    ``log`` ``(B, channels, rows, n)``, ``out`` ``(B, n)`` and ``active`` ``(B,)`` (runs
+    with ``active[b] == 0`` are skipped). Run ``b`` computes exactly what :meth:`compute`
+    computes for controller ``b``.
+    """
 
     def __init__(self, config: ControllerConfig, n_joints: int, period: float) -> None:
         self.config = config
@@ -133,6 +142,14 @@ class Controller(abc.ABC):
             obs: The observation matrix (normally :attr:`obs`).
             out: Output torque (N·m), shape ``(n_joints,)``.
         """
+
+    def batch_arguments(self) -> tuple[Any, ...]:
+        """The per-controller arguments of :attr:`batch_law`, in order (arrays or floats).
+
+        Arrays among them that the law updates (adapted parameters, integrals) are this
+        controller's own state: a batch engine copies the stacked values back into them.
+        """
+        return ()
 
     def _reset_state(self) -> None:
         """Reset the law's own state (adapted parameters, integrals) to its initial value."""

@@ -84,11 +84,20 @@ def _fcc_law(obs, gains, bound, period, sets, theta, psi, row, log, out):  # noq
                 log[2 + j, row, i] = theta[i, j]
 
 
+@numba.njit(cache=True)
+def _fcc_batch(obs, packed, bound, period, sets, theta, psi, row, log, out, active):  # noqa: ANN001, ANN202, E501
+    for b in range(obs.shape[0]):
+        if active[b]:
+            _fcc_law(obs[b], packed[b], bound[b], period[b], sets[b], theta[b], psi[b], row,
+                     log[b], out[b])  # fmt: skip
+
+
 class FCC(Controller):
     """TDE + adaptive fuzzy logic system (the paper's controller)."""
 
     name = "fcc"
     trace_names = ("f", "s")
+    batch_law = _fcc_batch
 
     def __init__(self, config: FCCConfig, n_joints: int, period: float) -> None:
         super().__init__(config, n_joints, period)
@@ -128,6 +137,10 @@ class FCC(Controller):
         """Write u_k (N·m) into ``out`` and advance θ by one adaptation step."""
         _fcc_law(obs, self._packed, self.theta_max, self.period, self._sets, self.theta,
                  self._psi, row, self.log, out)  # fmt: skip
+
+    def batch_arguments(self) -> tuple[Any, ...]:
+        """Gains, θ bound (rad/s²), L (s), sets, θ (updated) and scratch for :attr:`batch_law`."""
+        return (self._packed, self.theta_max, self.period, self._sets, self.theta, self._psi)
 
     def traces(self) -> dict[str, np.ndarray]:
         """Logged fuzzy output f (rad/s²), sliding variable s (rad/s) and, if asked, θ.

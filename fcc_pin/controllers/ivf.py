@@ -70,11 +70,20 @@ def _ivf_law(obs, mbar, kd, kp, gain, period, integral, row, log, out):  # noqa:
             log[0, row, i] = sigma
 
 
+@numba.njit(cache=True)
+def _ivf_batch(obs, mbar, kd, kp, gain, period, integral, row, log, out, active):  # noqa: ANN001, ANN202, E501
+    for b in range(obs.shape[0]):
+        if active[b]:
+            _ivf_law(obs[b], mbar[b], kd[b], kp[b], gain[b], period[b], integral[b], row, log[b],
+                     out[b])  # fmt: skip
+
+
 class IVF(Controller):
     """TDE with ideal velocity feedback of σ = ė + K_D e + K_P ∫e."""
 
     name = "ivf"
     trace_names = ("sigma",)
+    batch_law = _ivf_batch
 
     def __init__(self, config: IVFConfig, n_joints: int, period: float) -> None:
         super().__init__(config, n_joints, period)
@@ -92,6 +101,11 @@ class IVF(Controller):
         _ivf_law(
             obs, g.mbar, g.kd, g.kp, self.gain, self.period, self.integral, row, self.log, out
         )
+
+    def batch_arguments(self) -> tuple[Any, ...]:
+        """Gains, L (s) and ∫e (updated) for :attr:`batch_law`."""
+        g = self.gains
+        return (g.mbar, g.kd, g.kp, self.gain, self.period, self.integral)
 
     def state(self) -> dict[str, Any]:
         """Return the final error integral ∫e (rad·s), one entry per joint."""

@@ -111,11 +111,20 @@ def _ntsm_law(obs, mbar, alpha, gamma, inv_ag, eq_exp, k1, k2, rho, row, log, ou
             log[0, row, i] = s
 
 
+@numba.njit(cache=True)
+def _ntsm_batch(obs, mbar, alpha, gamma, inv_ag, eq_exp, k1, k2, rho, row, log, out, active):  # noqa: ANN001, ANN202, E501
+    for b in range(obs.shape[0]):
+        if active[b]:
+            _ntsm_law(obs[b], mbar[b], alpha[b], gamma[b], inv_ag[b], eq_exp[b], k1[b], k2[b],
+                      rho[b], row, log[b], out[b])  # fmt: skip
+
+
 class NTSM(Controller):
     """TDE with a nonsingular terminal sliding-mode third element."""
 
     name = "ntsm"
     trace_names = ("s",)
+    batch_law = _ntsm_batch
 
     def __init__(self, config: NTSMConfig, n_joints: int, period: float) -> None:
         super().__init__(config, n_joints, period)
@@ -141,3 +150,8 @@ class NTSM(Controller):
             obs, self.mbar, self.alpha, self.gamma, self.inv_ag, self.eq_exp,
             self.k1, self.k2, self.rho, row, self.log, out,
         )  # fmt: skip
+
+    def batch_arguments(self) -> tuple[np.ndarray, ...]:
+        """The law's per-joint parameters for :attr:`batch_law`."""
+        return (self.mbar, self.alpha, self.gamma, self.inv_ag, self.eq_exp, self.k1, self.k2,
+                self.rho)  # fmt: skip

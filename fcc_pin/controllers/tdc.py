@@ -25,10 +25,18 @@ def _tdc_law(obs, mbar, kd, kp, out):  # noqa: ANN001, ANN202 - numba kernel
         out[i] = tde_estimate(obs, mbar, i) + mbar[i] * desired_error_dynamics(obs, kd, kp, i)
 
 
+@numba.njit(cache=True)
+def _tdc_batch(obs, mbar, kd, kp, row, log, out, active):  # noqa: ANN001, ANN202, ARG001
+    for b in range(obs.shape[0]):
+        if active[b]:
+            _tdc_law(obs[b], mbar[b], kd[b], kp[b], out[b])
+
+
 class TDC(Controller):
     """Time-delay control with linear error dynamics (the paper's baseline)."""
 
     name = "tdc"
+    batch_law = _tdc_batch
 
     def __init__(self, config: TDCConfig, n_joints: int, period: float) -> None:
         super().__init__(config, n_joints, period)
@@ -38,3 +46,8 @@ class TDC(Controller):
         """Write u_k = Ĥ_k + M̄(q̈_d + K_D ė + K_P e) (N·m) into ``out``."""
         g = self.gains
         _tdc_law(obs, g.mbar, g.kd, g.kp, out)
+
+    def batch_arguments(self) -> tuple[np.ndarray, ...]:
+        """M̄, K_D and K_P (per joint) for :attr:`batch_law`."""
+        g = self.gains
+        return g.mbar, g.kd, g.kp

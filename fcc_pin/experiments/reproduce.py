@@ -13,17 +13,16 @@ import multiprocessing
 import os
 import shutil
 import tempfile
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from fcc_pin.config import RunConfig, apply_overrides, config_from_dict, config_to_dict
-from fcc_pin.errors import ConfigError, OutputExistsError
+from fcc_pin.errors import ConfigError, FccPinError, OutputExistsError
 from fcc_pin.experiments.metrics import Metrics, compute_metrics, improvement
 from fcc_pin.loop.result import Result
-from fcc_pin.loop.simulation import simulate
 from fcc_pin.model.robot import Robot, load_robot_from_config
 
 SCENARIOS: dict[str, float] = {"none": 0.0, "normal": 50.0, "significant": 100.0}
@@ -44,7 +43,8 @@ mean|Δu| ≤ 2× TDC's and no divergence; grid in ``benchmarks/sweep_fcc.py --f
 On the converged physics (``sticking``, period-mean TDE acceleration) the protocol picks
 η = 10 000, s_max = 2 (mean RMS 1.48e-4 rad, mean|Δu| 1.99× TDC's); the earlier pick,
 η = 5000, s_max = 0.1, now chatters 2.10× TDC's and fails the constraint. FCC's defaults
-(η = 2000, s_max = 0.2) keep a 5× margin in η to instability instead.
+(η = 2000, s_max = 0.2) keep a 5× margin in η to instability on the paper's moving
+sine instead (not on an arm that holds still: see ``fcc-pin stability``).
 """
 
 PAPER: dict[str, Any] = {
@@ -136,18 +136,88 @@ def scenario_config(base: RunConfig, scenario: str, controller: str) -> RunConfi
 _WORKER_ROBOTS: dict[str, Robot] = {}
 
 
-def _simulate_job(config: RunConfig) -> Result:
-    """Run one configuration in a worker, loading each robot once per process."""
-    key = json.dumps(config_to_dict(config.robot), sort_keys=True)
-    if key not in _WORKER_ROBOTS:
-        _WORKER_ROBOTS[key] = load_robot_from_config(config.robot)
-    return simulate(config, robot=_WORKER_ROBOTS[key])
+class _Pool(ProcessPoolExecutor):
+    """A process pool whose ``with`` block drops the jobs not yet started on an error."""
+
+    def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> bool:
+        self.shutdown(wait=True, cancel_futures=exc_type is not None)
+        return False
 
 
 def process_pool(workers: int | None = None) -> ProcessPoolExecutor:
-    """A pool of ``workers`` (default: all cores) spawned processes for simulations."""
+    """A pool of ``workers`` (default: all cores) spawned processes for simulations.
+
+    The same pool then draws the figures and writes the runs (:func:`run_jobs`). Leaving
+    its ``with`` block by an exception (Ctrl-C included) cancels the jobs still queued
+    instead of running them to the end.
+    """
     count = workers or os.cpu_count() or 1
-    return ProcessPoolExecutor(count, mp_context=multiprocessing.get_context("spawn"))
+    return _Pool(count, mp_context=multiprocessing.get_context("spawn"))
+
+
+@dataclass(frozen=True)
+class Job:
+    """One independent piece of output work that a process pool can run.
+
+    Attributes:
+        fn: A module-level function (a pool pickles it by name).
+        args: Its arguments; they are pickled to the worker, so pass only what it needs.
+        cost: Estimated CPU time (s); only the order of submission depends on it.
+    """
+
+    fn: Callable[..., Any]
+    args: tuple[Any, ...] = ()
+    cost: float = 1.0
+
+
+def start_jobs(jobs: Sequence[Job], executor: Executor | None = None) -> Callable[[], list[Any]]:
+    """Start independent jobs; the returned function waits for them and gives their results.
+
+    With an executor the jobs are submitted longest first (by :attr:`Job.cost`), so the
+    workers finish at about the same time; without one they run here, in order, when the
+    returned function is called.
+
+    Args:
+        jobs: The jobs.
+        executor: Where to run them (e.g. :func:`process_pool`), or ``None``.
+
+    Returns:
+        A function returning the jobs' results in the order of ``jobs``; it raises the
+        first failed job's exception after cancelling the jobs not yet started.
+    """
+    if executor is None:
+        return lambda: [job.fn(*job.args) for job in jobs]
+    order = sorted(range(len(jobs)), key=lambda i: -jobs[i].cost)
+    futures = {i: executor.submit(jobs[i].fn, *jobs[i].args) for i in order}
+
+    def finish() -> list[Any]:
+        try:
+            return [futures[i].result() for i in range(len(jobs))]
+        except BaseException:
+            for future in futures.values():
+                future.cancel()
+            raise
+
+    return finish
+
+
+def run_jobs(jobs: Sequence[Job], executor: Executor | None = None) -> list[Any]:
+    """Run independent jobs (in parallel when an executor is given); results in order.
+
+    See :func:`start_jobs`.
+    """
+    return start_jobs(jobs, executor)()
+
+
+def _simulate_batch_job(configs: list[RunConfig]) -> list[Result | FccPinError]:
+    """Run configurations in lockstep in a worker, loading each robot once per process."""
+    from fcc_pin.loop.batch import simulate_batch
+
+    key = json.dumps(config_to_dict(configs[0].robot), sort_keys=True)
+    if key not in _WORKER_ROBOTS:
+        _WORKER_ROBOTS[key] = load_robot_from_config(configs[0].robot)
+    same = all(json.dumps(config_to_dict(c.robot), sort_keys=True) == key for c in configs)
+    return simulate_batch(configs, robot=_WORKER_ROBOTS[key] if same else None)
 
 
 def run_configs(
@@ -155,30 +225,88 @@ def run_configs(
     executor: Executor | None = None,
     progress: Callable[[Any, Result], None] | None = None,
 ) -> dict[Any, Result]:
-    """Simulate many configurations, in parallel when an executor is given.
+    """Simulate many configurations in lockstep batches, in parallel when given an executor.
+
+    The configurations are cut into batches of similar runs by the sweep engine's
+    :func:`~fcc_pin.experiments.sweep.engine.plan_batches`; each batch runs with
+    :func:`~fcc_pin.loop.batch.simulate_batch`, so every result is bit for bit the run's
+    alone.
 
     Args:
         configs: Key → configuration.
-        executor: Where to run them; ``None`` runs them here, one after the other.
-        progress: Called with (key, result) as each run finishes.
+        executor: Where to run the batches; ``None`` runs them here.
+        progress: Called with (key, result) as each run's batch finishes.
 
     Returns:
         Key → result, in the order of ``configs``.
+
+    Raises:
+        FccPinError: The first error of a run (divergence, bad config), as ``simulate``
+            raises it.
     """
+    from fcc_pin.experiments.sweep.engine import plan_batches
+
+    keys = list(configs)
+    workers = 1 if executor is None else int(getattr(executor, "_max_workers", 1) or 1)
+    batches = plan_batches([config_to_dict(configs[k]) for k in keys], workers)
     results: dict[Any, Result] = {}
+
+    def collect(batch: list[int], outcomes: list[Result | FccPinError]) -> None:
+        for i, outcome in zip(batch, outcomes, strict=True):
+            if isinstance(outcome, FccPinError):
+                raise outcome
+            results[keys[i]] = outcome
+            if progress is not None:
+                progress(keys[i], outcome)
+
     if executor is None:
-        for key, config in configs.items():
-            results[key] = _simulate_job(config)
-            if progress is not None:
-                progress(key, results[key])
+        for batch in batches:
+            collect(batch, _simulate_batch_job([configs[keys[i]] for i in batch]))
     else:
-        futures = {executor.submit(_simulate_job, config): key for key, config in configs.items()}
+        futures = {executor.submit(_simulate_batch_job, [configs[keys[i]] for i in batch]): batch
+                   for batch in batches}  # fmt: skip
         for future in as_completed(futures):
-            key = futures[future]
-            results[key] = future.result()
-            if progress is not None:
-                progress(key, results[key])
+            collect(futures[future], future.result())
     return {key: results[key] for key in configs}
+
+
+def reproduction_configs(
+    base: RunConfig,
+    scenarios: Sequence[str] = tuple(SCENARIOS),
+    controllers: Sequence[str] = CONTROLLER_ORDER,
+) -> dict[tuple[str, str], RunConfig]:
+    """The reproduction's runs, keyed (scenario, controller label)."""
+    return {
+        (scenario, name): scenario_config(base, scenario, name)
+        for scenario in scenarios
+        for name in controllers
+    }
+
+
+def reproduction_from(base: RunConfig, results: Mapping[tuple[str, str], Result]) -> Reproduction:
+    """The reproduction from its runs' results (keys as :func:`reproduction_configs`)."""
+    reproduction = Reproduction(base=base)
+    for (scenario, name), result in results.items():
+        reproduction.metrics.setdefault(scenario, {})[name] = compute_metrics(result)
+        reproduction.results.setdefault(scenario, {})[name] = result
+    return reproduction
+
+
+def run_progress(
+    progress: Callable[[str], None] | None, total: int
+) -> Callable[[Any, Result], None]:
+    """A :func:`run_configs` callback printing one line per finished run to ``progress``."""
+    done = 0
+
+    def report(key: Any, result: Result) -> None:
+        nonlocal done
+        done += 1
+        if progress is not None:
+            rms = compute_metrics(result).RMS
+            label = " ".join(f"{part:<11}" for part in (key if isinstance(key, tuple) else (key,)))
+            progress(f"[{done}/{total}] {label} RMS = {', '.join(f'{x:.3e}' for x in rms)} rad")
+
+    return report
 
 
 def run_reproduction(
@@ -188,41 +316,22 @@ def run_reproduction(
     progress: Callable[[str], None] | None = None,
     executor: Executor | None = None,
 ) -> Reproduction:
-    """Simulate every (scenario, controller) pair.
+    """Simulate every (scenario, controller) pair (in lockstep batches).
 
     Args:
         base: Shared configuration (defaults: the paper's setup).
         scenarios: Scenario names (``none``, ``normal``, ``significant``).
         controllers: Controller names; each runs with its own default gains.
         progress: Called with a one-line message after each run.
-        executor: Runs the simulations in parallel (e.g. :func:`process_pool`).
+        executor: Runs the batches in parallel (e.g. :func:`process_pool`).
 
     Returns:
         The reproduction.
     """
     base = default_base_config() if base is None else base
-    configs = {
-        (scenario, name): scenario_config(base, scenario, name)
-        for scenario in scenarios
-        for name in controllers
-    }
-    done = 0
-
-    def report(key: tuple[str, str], result: Result) -> None:
-        nonlocal done
-        done += 1
-        if progress is not None:
-            rms = compute_metrics(result).RMS
-            progress(
-                f"[{done}/{len(configs)}] {key[0]:<11} {key[1]:<9} "
-                f"RMS = {', '.join(f'{x:.3e}' for x in rms)} rad  ({result.wall_time:.2f} s)"
-            )
-
-    reproduction = Reproduction(base=base)
-    for (scenario, name), result in run_configs(configs, executor, report).items():
-        reproduction.metrics.setdefault(scenario, {})[name] = compute_metrics(result)
-        reproduction.results.setdefault(scenario, {})[name] = result
-    return reproduction
+    configs = reproduction_configs(base, scenarios, controllers)
+    results = run_configs(configs, executor, run_progress(progress, len(configs)))
+    return reproduction_from(base, results)
 
 
 def format_table(reproduction: Reproduction) -> str:
@@ -303,15 +412,31 @@ def commit_output(target: Path, staging: Path) -> None:
     os.replace(staging, target)
 
 
-def write_reproduction(reproduction: Reproduction, directory: Path) -> None:
-    """Write ``results.json``, ``table.txt`` and every run's time series + config."""
+def _write_run(result: Result, run_dir: Path) -> None:
+    """Write one run's ``timeseries.npz`` and ``config.json`` into ``run_dir`` (a job)."""
+    result.write_into(run_dir)
+
+
+def write_reproduction(
+    reproduction: Reproduction, directory: Path, executor: Executor | None = None
+) -> None:
+    """Write ``results.json``, ``table.txt`` and every run's time series + config.
+
+    Args:
+        reproduction: The reproduction.
+        directory: An existing directory; the runs go into ``runs/<scenario>/<controller>/``.
+        executor: Writes the runs in parallel (one job per run, each compressing its own
+            ``timeseries.npz``); ``None`` writes them here. The files are the same.
+    """
     (directory / "results.json").write_text(json.dumps(reproduction.to_json(), indent=2) + "\n")
     (directory / "table.txt").write_text(format_table(reproduction) + "\n")
     (directory / "config.json").write_text(
         json.dumps(config_to_dict(reproduction.base), indent=2) + "\n"
     )
+    jobs = []
     for scenario, by_ctrl in reproduction.results.items():
         for name, result in by_ctrl.items():
             run_dir = directory / "runs" / scenario / name
             run_dir.mkdir(parents=True)
-            result.write_into(run_dir)
+            jobs.append(Job(_write_run, (result, run_dir), cost=0.07))
+    run_jobs(jobs, executor)

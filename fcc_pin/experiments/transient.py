@@ -23,7 +23,7 @@ runs TDC, NTSM and FCC in each friction scenario from three starts:
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Container, Mapping, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
 
@@ -193,6 +193,48 @@ def _start_config(base: RunConfig, start: str, scenario: str, name: str) -> RunC
     return config_from_dict(apply_overrides(config_to_dict(config), changes))
 
 
+def transient_configs(
+    base: RunConfig,
+    scenarios: Sequence[str] = tuple(SCENARIOS),
+    controllers: Sequence[str] = TRANSIENT_CONTROLLERS,
+    starts: Sequence[str] = STARTS,
+    reused: Container[tuple[str, str]] = (),
+) -> dict[tuple[str, str, str], RunConfig]:
+    """The runs to simulate, keyed (start, scenario, controller).
+
+    The ``reference`` start of a (scenario, controller) in ``reused`` is the
+    reproduction's own run and is left out.
+    """
+    return {
+        (start, scenario, name): _start_config(base, start, scenario, name)
+        for start in starts
+        for scenario in scenarios
+        for name in controllers
+        if not (start == "reference" and (scenario, name) in reused)
+    }
+
+
+def transients_from(
+    base: RunConfig,
+    results: Mapping[tuple[str, str, str], Result],
+    reproduction: Reproduction | None = None,
+    scenarios: Sequence[str] = tuple(SCENARIOS),
+    controllers: Sequence[str] = TRANSIENT_CONTROLLERS,
+    starts: Sequence[str] = STARTS,
+) -> Transients:
+    """The :class:`Transients` from the runs of :func:`transient_configs` (+ reused ones)."""
+    have = reproduction.results if reproduction is not None else {}
+    out = Transients(base=base)
+    for start in starts:
+        for scenario in scenarios:
+            for name in controllers:
+                key = (start, scenario, name)
+                reused = start == "reference" and name in have.get(scenario, {})
+                out.results[key] = have[scenario][name] if reused else results[key]
+    out.metrics = {k: transient_metrics(r) for k, r in out.results.items()}
+    return out
+
+
 def run_transients(
     base: RunConfig,
     scenarios: Sequence[str] = tuple(SCENARIOS),
@@ -208,25 +250,14 @@ def run_transients(
         scenarios: Friction scenarios.
         controllers: Controller names.
         starts: A subset of :data:`STARTS`.
-        executor: Runs the simulations in parallel (``None``: here, one by one).
+        executor: Runs the simulations in parallel (``None``: here).
         reproduction: Its runs are reused for the ``reference`` start when present.
 
     Returns:
         The :class:`Transients`.
     """
     have = reproduction.results if reproduction is not None else {}
-    out = Transients(base=base)
-    configs = {}
-    for start in starts:
-        for scenario in scenarios:
-            for name in controllers:
-                key = (start, scenario, name)
-                if start == "reference" and name in have.get(scenario, {}):
-                    out.results[key] = have[scenario][name]
-                else:
-                    configs[key] = _start_config(base, start, scenario, name)
-    out.results.update(run_configs(configs, executor))
-    ordered = [(s, sc, n) for s in starts for sc in scenarios for n in controllers]
-    out.results = {k: out.results[k] for k in ordered}
-    out.metrics = {k: transient_metrics(r) for k, r in out.results.items()}
-    return out
+    reused = {(sc, n) for sc, by in have.items() for n in by}
+    configs = transient_configs(base, scenarios, controllers, starts, reused)
+    results = run_configs(configs, executor)
+    return transients_from(base, results, reproduction, scenarios, controllers, starts)

@@ -116,11 +116,15 @@ class Result:
         return target
 
     def write_into(self, directory: Path) -> None:
-        """Write the result's files into an existing directory (no atomicity)."""
+        """Write the result's files into an existing directory (no atomicity).
+
+        ``timeseries.npz`` is not compressed: zlib shrinks these float series only
+        1.5× and costs ~65 ms per 20-s run (about 0.7 s of a reproduction's wall time).
+        """
         arrays = {name: getattr(self, name) for name in SERIES}
         arrays.update({f"trace_{k}": v for k, v in self.traces.items()})
         arrays.update({f"tail_{k}": v for k, v in (self.tail or {}).items()})
-        np.savez_compressed(directory / "timeseries.npz", **arrays)
+        np.savez(directory / "timeseries.npz", **arrays)
         payload = {"config": config_to_dict(self.config), "info": self.info()}
         (directory / "config.json").write_text(json.dumps(payload, indent=2) + "\n")
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import time
 import warnings
+from dataclasses import dataclass
 
 import numba
 import numpy as np
@@ -77,7 +78,8 @@ def resolve(config: RunConfig, robot: Robot) -> tuple[RunConfig, object]:
 
 
 @numba.njit(cache=True)
-def _apply_torque(row, command, limit, obs, applied, u_cmd_log, u_log, saturated):  # noqa: ANN001, ANN202, E501
+def apply_torque(row, command, limit, obs, applied, u_cmd_log, u_log, saturated):  # noqa: ANN001, ANN201, E501
+    """Clip ``command`` to ±``limit`` (N·m) into ``applied`` and ``obs[U]``; log, count clips."""
     for i in range(command.shape[0]):
         c = command[i]
         u = c
@@ -128,10 +130,15 @@ def initial_state(
     return q0, dq0
 
 
-def _check_block(
+def check_block(
     result_q: np.ndarray, result_dq: np.ndarray, u: np.ndarray, start: int, stop: int,
     period: float, max_velocity: float, joint_names: tuple[str, ...], offset: int = 0,
 ) -> None:  # fmt: skip
+    """Raise :class:`SimulationDivergedError` at the first bad row of ``start … stop − 1``.
+
+    A row is bad when q, q̇ or u is non-finite or |q̇| exceeds ``max_velocity`` (rad/s);
+    ``offset`` is the sample index of row 0 (the chunk's start).
+    """
     q, dq, uu = result_q[start:stop], result_dq[start:stop], u[start:stop]
     bad_state = ~(np.isfinite(q) & np.isfinite(dq) & np.isfinite(uu))
     runaway = np.abs(dq) > max_velocity
@@ -187,6 +194,100 @@ def make_plant(config: RunConfig, robot: Robot) -> Plant:
     )
 
 
+@dataclass
+class PreparedRun:
+    """Everything one run needs before its first sample (see :func:`prepare_run`).
+
+    Attributes:
+        config: The resolved config (M̄, reference, ``sim.log_every``).
+        robot: The robot.
+        trajectory: The resolved reference.
+        plant: The plant, reset to the initial state.
+        controller: The controller, reset, logging the last chunk's samples.
+        sensor: The sensor, started at the initial state.
+        recorder: The chunked logs.
+        limit: Effort limits (N·m), contiguous.
+        saturated: Clipped samples per joint, counted by the loop.
+    """
+
+    config: RunConfig
+    robot: Robot
+    trajectory: object
+    plant: Plant
+    controller: Controller
+    sensor: Sensor
+    recorder: Recorder
+    limit: np.ndarray
+    saturated: np.ndarray
+
+    @property
+    def n_steps(self) -> int:
+        """Control periods of the run."""
+        return self.config.n_steps
+
+
+def prepare_run(
+    config: RunConfig, robot: Robot | None = None, controller: Controller | None = None
+) -> PreparedRun:
+    """Resolve ``config`` for its robot and build the run's plant, controller and logs.
+
+    Raises:
+        ConfigError: For values that only the robot can check, or a run that would not
+            fit in memory.
+    """
+    robot = robot if robot is not None else load_robot_from_config(config.robot)
+    n, period, n_steps = robot.n_joints, config.sim.period, config.n_steps
+    if n_steps < 3:
+        raise ConfigError(
+            f"sim.duration = {config.sim.duration:g} s: expected at least 3 periods of "
+            f"sim.period = {period:g} s"
+        )
+    config, trajectory = resolve(config, robot)
+    window = window_samples(n_steps, period, trajectory.period, config.metrics.window_periods)
+    check_run_memory(config, n, window)
+    log_every = resolve_log_every(config, n)
+    config = replace(config, **{"sim.log_every": log_every})
+    plant = make_plant(config, robot)
+    _warn_explicit_integrator(config, plant)
+    q_des0, dq_des0, _ = trajectory.evaluate(np.zeros(1))
+    q0, dq0 = initial_state(config.initial, q_des0[0], dq_des0[0])
+    plant.reset(q0, dq0)
+    if controller is None:  # model-based baselines get a copy; model-free ones ignore it
+        controller = make_controller(config.controller, n, period, model=robot.model.copy())
+    controller.reset()
+    controller.enable_log(min(CHUNK, n_steps))
+    sensor = Sensor(config.sensing, n, period, n_steps, config.sim.seed)
+    sensor.start(q0, dq0)
+    recorder = Recorder(n_steps, n, CHUNK, log_every, window, controller.trace_names)
+    limit = np.ascontiguousarray(robot.effort_limit, dtype=float)
+    return PreparedRun(config, robot, trajectory, plant, controller, sensor, recorder, limit,
+                       np.zeros(n, dtype=np.int64))  # fmt: skip
+
+
+def finish_run(run: PreparedRun, wall_time: float) -> Result:
+    """The :class:`Result` of a run whose loop has finished."""
+    kept, robot, controller = run.recorder.kept, run.robot, run.controller
+    return Result(
+        config=run.config,
+        robot_name=robot.name,
+        joint_names=robot.joint_names,
+        t=kept["t"],
+        q=kept["q"],
+        dq=kept["dq"],
+        q_des=kept["q_des"],
+        dq_des=kept["dq_des"],
+        ddq_des=kept["ddq_des"],
+        u=kept["u"],
+        u_cmd=kept["u_cmd"],
+        traces=run.recorder.traces(),
+        controller_state=controller.state(),
+        saturation_count=run.saturated,
+        wall_time=wall_time,
+        log_every=run.config.sim.log_every,
+        tail=run.recorder.tail_series(),
+    )
+
+
 def simulate(
     config: RunConfig,
     *,
@@ -213,82 +314,46 @@ def simulate(
             run that would not fit in memory.
         SimulationDivergedError: When the state becomes non-finite or runs away.
     """
-    robot = robot if robot is not None else load_robot_from_config(config.robot)
-    n, period, n_steps = robot.n_joints, config.sim.period, config.n_steps
-    if n_steps < 3:
-        raise ConfigError(
-            f"sim.duration = {config.sim.duration:g} s: expected at least 3 periods of "
-            f"sim.period = {period:g} s"
-        )
-    config, trajectory = resolve(config, robot)
-    window = window_samples(n_steps, period, trajectory.period, config.metrics.window_periods)
-    check_run_memory(config, n, window)
-    log_every = resolve_log_every(config, n)
-    config = replace(config, **{"sim.log_every": log_every})
-    plant = make_plant(config, robot)
-    _warn_explicit_integrator(config, plant)
-    q_des0, dq_des0, _ = trajectory.evaluate(np.zeros(1))
-    q0, dq0 = initial_state(config.initial, q_des0[0], dq_des0[0])
-    plant.reset(q0, dq0)
-    if controller is None:  # model-based baselines get a copy; model-free ones ignore it
-        controller = make_controller(config.controller, n, period, model=robot.model.copy())
-    controller.reset()
-    controller.enable_log(min(CHUNK, n_steps))
-    sensor = Sensor(config.sensing, n, period, n_steps, config.sim.seed)
-    sensor.start(q0, dq0)
-    recorder = Recorder(n_steps, n, CHUNK, log_every, window, controller.trace_names)
-    buf = recorder.buffers
-    q_log, dq_log, u_cmd_log, u_log = buf["q"], buf["dq"], buf["u_cmd"], buf["u"]
+    return run_prepared(prepare_run(config, robot, controller))
 
+
+def run_prepared(run: PreparedRun) -> Result:
+    """Run the loop of one prepared run (see :func:`simulate`).
+
+    Raises:
+        SimulationDivergedError: When the state becomes non-finite or runs away.
+    """
+    config, plant, controller, sensor = run.config, run.plant, run.controller, run.sensor
+    n, period, n_steps = run.robot.n_joints, config.sim.period, run.n_steps
+    buf = run.recorder.buffers
+    q_log, dq_log, u_cmd_log, u_log = buf["q"], buf["dq"], buf["u_cmd"], buf["u"]
     obs = controller.obs
     command, applied = np.zeros(n), np.zeros(n)
-    saturated = np.zeros(n, dtype=np.int64)
-    limit = np.ascontiguousarray(robot.effort_limit, dtype=float)
-    max_velocity, names = config.sim.max_velocity, robot.joint_names
+    saturated, limit = run.saturated, run.limit
+    max_velocity, names = config.sim.max_velocity, run.robot.joint_names
     compute, advance = controller.compute, plant.advance
 
     started = time.perf_counter()
     for k0 in range(0, n_steps, CHUNK):
         m = min(CHUNK, n_steps - k0)
-        reference = _reference_chunk(trajectory, k0, m, period, buf)
+        reference = reference_chunk(run.trajectory, k0, m, period, buf)
         sample = sensor.bind(plant.q, plant.dq, plant.acceleration, reference, obs, q_log, dq_log)
         checked = 0
         for j in range(m):
             sample(k0 + j, j)
             compute(j, obs, command)
-            _apply_torque(j, command, limit, obs, applied, u_cmd_log, u_log, saturated)
+            apply_torque(j, command, limit, obs, applied, u_cmd_log, u_log, saturated)
             advance(applied)
             if j - checked == CHECK_EVERY - 1:
-                _check_block(q_log, dq_log, u_log, checked, j + 1, period, max_velocity,
-                             names, k0)  # fmt: skip
+                check_block(q_log, dq_log, u_log, checked, j + 1, period, max_velocity,
+                            names, k0)  # fmt: skip
                 checked = j + 1
-        _check_block(q_log, dq_log, u_log, checked, m, period, max_velocity, names, k0)
-        recorder.commit(k0, m, period, controller.log)
-    wall = time.perf_counter() - started
-
-    kept = recorder.kept
-    return Result(
-        config=config,
-        robot_name=robot.name,
-        joint_names=robot.joint_names,
-        t=kept["t"],
-        q=kept["q"],
-        dq=kept["dq"],
-        q_des=kept["q_des"],
-        dq_des=kept["dq_des"],
-        ddq_des=kept["ddq_des"],
-        u=kept["u"],
-        u_cmd=kept["u_cmd"],
-        traces=recorder.traces(),
-        controller_state=controller.state(),
-        saturation_count=saturated,
-        wall_time=wall,
-        log_every=log_every,
-        tail=recorder.tail_series(),
-    )
+        check_block(q_log, dq_log, u_log, checked, m, period, max_velocity, names, k0)
+        run.recorder.commit(k0, m, period, controller.log)
+    return finish_run(run, time.perf_counter() - started)
 
 
-def _reference_chunk(
+def reference_chunk(
     trajectory: object, k0: int, m: int, period: float, buffers: dict[str, np.ndarray]
 ) -> np.ndarray:
     """q_d, q̇_d, q̈_d of samples k0 … k0 + m − 1 into ``buffers``, stacked ``(m, 3, n)``."""

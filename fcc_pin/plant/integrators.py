@@ -90,44 +90,6 @@ def rk4_final(q, v, a, h, vs, qacc, vacc, u, ext, p, tau):  # noqa: ANN001, ANN2
         tau[i] = u[i] + ext[i] - friction_torque(q[i], v[i], p, i)
 
 
-@numba.njit(cache=True)
-def _solve_free(A, rhs, level, state, v, L, y, index):  # noqa: ANN001, ANN202
-    """Solve A_FF·v_F = rhs_F − Fc_F·σ_F for the sliding joints (σ ≠ 0), v_S = 0.
-
-    Cholesky factorisation of the SPD sub-block into ``L`` (n × n work array); ``y`` and
-    ``index`` are length-n scratch rows (``index`` holds joint indices as floats), so
-    the solve allocates nothing.
-    """
-    n = v.shape[0]
-    m = 0
-    for i in range(n):
-        v[i] = 0.0
-        if state[i] != 0:
-            index[m] = i
-            m += 1
-    for a in range(m):
-        ia = int(index[a])
-        for b in range(a + 1):
-            s = A[ia, int(index[b])]
-            for c in range(b):
-                s -= L[a, c] * L[b, c]
-            if a == b:
-                L[a, a] = np.sqrt(s)
-            else:
-                L[a, b] = s / L[b, b]
-    for a in range(m):
-        i = int(index[a])
-        s = rhs[i] - level[i] * state[i]
-        for c in range(a):
-            s -= L[a, c] * y[c]
-        y[a] = s / L[a, a]
-    for a in range(m - 1, -1, -1):
-        s = y[a]
-        for c in range(a + 1, m):
-            s -= L[c, a] * v[int(index[c])]
-        v[int(index[a])] = s / L[a, a]
-
-
 # Rows of the ``sticking`` work array (one array, so that a sub-step's kernel call
 # unboxes four arguments, not a dozen: the call overhead is the hot path's largest cost).
 Q, V, DRIVE, RHS, LEVEL, LAST_ACC, V0, MEAN_ACC, LUGRE_Z, STATE, Y, INDEX, HEADER = range(13)
@@ -136,6 +98,45 @@ A_ROW = 13
 H, SUBSTEPS, LUGRE, SUBSTEP = range(4)
 """Columns of the work array's header row: sub-step h (s), sub-steps per period, LuGre
 flag (1.0/0.0) and the index of the next sub-step in the period."""
+
+
+@numba.njit(cache=True)
+def _solve_free(w, n):  # noqa: ANN001, ANN202
+    """Solve A_FF·v_F = rhs_F − Fc_F·σ_F for the sliding joints (σ ≠ 0), v_S = 0.
+
+    Works on the rows of the ``sticking`` work array ``w`` (indexed directly: a view
+    costs as much as the arithmetic of a 2-DoF solve): A in rows ``A_ROW`` …, its
+    Cholesky factor of the SPD sliding sub-block below it, ``Y`` and ``INDEX`` (joint
+    indices as floats) as scratch, so the solve allocates nothing.
+    """
+    a_row, l_row = A_ROW, A_ROW + n
+    m = 0
+    for i in range(n):
+        w[V, i] = 0.0
+        if w[STATE, i] != 0:
+            w[INDEX, m] = i
+            m += 1
+    for a in range(m):
+        ia = int(w[INDEX, a])
+        for b in range(a + 1):
+            s = w[a_row + ia, int(w[INDEX, b])]
+            for c in range(b):
+                s -= w[l_row + a, c] * w[l_row + b, c]
+            if a == b:
+                w[l_row + a, a] = np.sqrt(s)
+            else:
+                w[l_row + a, b] = s / w[l_row + b, b]
+    for a in range(m):
+        i = int(w[INDEX, a])
+        s = w[RHS, i] - w[LEVEL, i] * w[STATE, i]
+        for c in range(a):
+            s -= w[l_row + a, c] * w[Y, c]
+        w[Y, a] = s / w[l_row + a, a]
+    for a in range(m - 1, -1, -1):
+        s = w[Y, a]
+        for c in range(a + 1, m):
+            s -= w[l_row + c, a] * w[V, int(w[INDEX, c])]
+        w[V, int(w[INDEX, a])] = s / w[l_row + a, a]
 
 
 def sticking_work(n_joints: int, h: float, substeps: int, lugre: bool) -> np.ndarray:
@@ -148,28 +149,30 @@ def sticking_work(n_joints: int, h: float, substeps: int, lugre: bool) -> np.nda
 
 
 @numba.njit(cache=True)
-def _settle_active_set(A, rhs, level, state, v, L, y, index, max_iter):  # noqa: ANN001, ANN202
+def _settle_active_set(w, n, max_iter):  # noqa: ANN001, ANN202
     """Active-set iteration: which joints stick and which slide (returns iterations)."""
-    n = v.shape[0]
+    a_row = A_ROW
     for it in range(1, max_iter + 1):
-        _solve_free(A, rhs, level, state, v, L, y, index)
+        _solve_free(w, n)
         worst, worst_i, worst_state = 0.0, -1, 0.0
         for i in range(n):
-            if state[i] != 0:
-                if v[i] * state[i] < 0.0:  # slid the wrong way: it must stick
-                    violation = -v[i] * state[i] * A[i, i]
+            state, v = w[STATE, i], w[V, i]
+            if state != 0:
+                if v * state < 0.0:  # slid the wrong way: it must stick
+                    violation = -v * state * w[a_row + i, i]
                     if violation > worst:
                         worst, worst_i, worst_state = violation, i, 0.0
             else:
-                lam = rhs[i]
+                lam = w[RHS, i]
                 for j in range(n):
-                    lam -= A[i, j] * v[j]
-                excess = abs(lam) - level[i]
-                if excess > 1e-12 * (1.0 + level[i]) and excess > worst:
+                    lam -= w[a_row + i, j] * w[V, j]
+                level = w[LEVEL, i]
+                excess = abs(lam) - level
+                if excess > 1e-12 * (1.0 + level) and excess > worst:
                     worst, worst_i, worst_state = excess, i, (1.0 if lam > 0.0 else -1.0)
         if worst_i < 0:
             return it
-        state[worst_i] = worst_state
+        w[STATE, worst_i] = worst_state
     return -1
 
 
@@ -204,53 +207,51 @@ def sticking_substep(work, M, b, p):  # noqa: ANN001, ANN201
         convexity of the problem rules out up to round-off).
     """
     n = M.shape[0]
-    q, v, drive = work[Q, :n], work[V, :n], work[DRIVE, :n]
-    rhs, level, acc, z = work[RHS, :n], work[LEVEL, :n], work[LAST_ACC, :n], work[LUGRE_Z, :n]
-    state = work[STATE, :n]
-    A, L = work[A_ROW : A_ROW + n, :n], work[A_ROW + n : A_ROW + 2 * n, :n]
-    h = work[HEADER, H]
-    substeps = int(work[HEADER, SUBSTEPS])
-    lugre = work[HEADER, LUGRE] != 0.0
-    j = int(work[HEADER, SUBSTEP])
+    w, a_row = work, A_ROW
+    h = w[HEADER, H]
+    substeps = int(w[HEADER, SUBSTEPS])
+    lugre = w[HEADER, LUGRE] != 0.0
+    j = int(w[HEADER, SUBSTEP])
     inv_h = 1.0 / h
     if j == 0:
         for i in range(n):
-            work[V0, i] = v[i]
+            w[V0, i] = w[V, i]
     for i in range(n):
         for k in range(n):
             mik = M[i, k] if i <= k else M[k, i]
-            A[i, k] = mik * inv_h
-        A[i, i] += p[i, FV]
+            w[a_row + i, k] = mik * inv_h
+        w[a_row + i, i] += p[i, FV]
     for i in range(n):
         s = 0.0
         for k in range(n):
-            s += A[i, k] * v[k]
-        s += drive[i] - p[i, FV] * v[i] - b[i]
-        acc[i] = v[i]
+            s += w[a_row + i, k] * w[V, k]
+        v = w[V, i]
+        s += w[DRIVE, i] - p[i, FV] * v - b[i]
+        w[LAST_ACC, i] = v
         if lugre:
-            rhs[i] = s - (lugre_torque(q[i], v[i], z[i], p, i) - p[i, FV] * v[i])
-            level[i] = 0.0
-            state[i] = 1.0
+            w[RHS, i] = s - (lugre_torque(w[Q, i], v, w[LUGRE_Z, i], p, i) - p[i, FV] * v)
+            w[LEVEL, i] = 0.0
+            w[STATE, i] = 1.0
         else:
-            rhs[i] = s - cogging_torque(q[i], p, i)
-            level[i] = p[i, FS] if v[i] == 0.0 else coulomb_level(v[i], p, i)
-            state[i] = 1.0 if v[i] > 0.0 else (-1.0 if v[i] < 0.0 else 0.0)
-    y, index = work[Y, :n], work[INDEX, :n]
+            w[RHS, i] = s - cogging_torque(w[Q, i], p, i)
+            w[LEVEL, i] = p[i, FS] if v == 0.0 else coulomb_level(v, p, i)
+            w[STATE, i] = 1.0 if v > 0.0 else (-1.0 if v < 0.0 else 0.0)
     if lugre:
-        _solve_free(A, rhs, level, state, v, L, y, index)
+        _solve_free(w, n)
         used = 1
     else:
-        used = _settle_active_set(A, rhs, level, state, v, L, y, index, STICKING_MAX_ITERATIONS)
+        used = _settle_active_set(w, n, STICKING_MAX_ITERATIONS)
     for i in range(n):
-        acc[i] = (v[i] - acc[i]) * inv_h
-        q[i] += h * v[i]
+        v = w[V, i]
+        w[LAST_ACC, i] = (v - w[LAST_ACC, i]) * inv_h
+        w[Q, i] += h * v
         if lugre:
-            z[i] = lugre_advance(v[i], z[i], h, p, i)
+            w[LUGRE_Z, i] = lugre_advance(v, w[LUGRE_Z, i], h, p, i)
     if j == substeps - 1:
         inv_period = 1.0 / (h * substeps)
         for i in range(n):
-            work[MEAN_ACC, i] = (v[i] - work[V0, i]) * inv_period
-        work[HEADER, SUBSTEP] = 0.0
+            w[MEAN_ACC, i] = (w[V, i] - w[V0, i]) * inv_period
+        w[HEADER, SUBSTEP] = 0.0
     else:
-        work[HEADER, SUBSTEP] = j + 1
+        w[HEADER, SUBSTEP] = j + 1
     return used

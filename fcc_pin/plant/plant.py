@@ -155,9 +155,18 @@ class Plant:
         self._drive = self._work[kern.DRIVE, :n]
         self.k = 0
         self.iterations = 0
-        self._tau = np.zeros(n)
-        self._qs, self._vs = np.zeros(n), np.zeros(n)
+        # ABA runs as Pinocchio's batched ABA over one column, exactly as a batch of plants
+        # runs it (fcc_pin.plant.batch): its last bits differ from ``pin.aba``'s.
+        self._pool = pin.ModelPool(self.model, 1)
+        self._columns = np.zeros((4, n))  # τ, q̈ and the RK4 stage state qs, q̇s
+        self._tau, self._qs, self._vs = self._columns[0], self._columns[2], self._columns[3]
         self._qacc, self._vacc = np.zeros(n), np.zeros(n)
+        state = (self._work[kern.Q : kern.Q + 1, :n], self._work[kern.V : kern.V + 1, :n])
+        tau, acc, stage = self._columns[0:1], self._columns[1:2], (
+            self._columns[2:3], self._columns[3:4])  # fmt: skip
+        self._aba_state = (state[0].T, state[1].T, tau.T, acc.T)
+        self._aba_stage = (stage[0].T, stage[1].T, tau.T, acc.T)
+        self._acc = self._columns[1]
         if integrator == "sticking":
             row = kern.LAST_ACC if self._end_of_period else kern.MEAN_ACC
             self.acceleration = self._work[row, :n]
@@ -179,7 +188,9 @@ class Plant:
         self.q[:] = q
         self.dq[:] = dq
         self.k = 0
-        self.model.inertias[self.model.njoints - 1] = self._base_inertia.copy()
+        if self.payload is not None:
+            self.model.inertias[self.model.njoints - 1] = self._base_inertia.copy()
+            self._pool = pin.ModelPool(self.model, 1)
 
     def advance(self, u: np.ndarray) -> None:
         """Integrate one control period holding motor torque ``u`` (N·m)."""
@@ -187,6 +198,7 @@ class Plant:
             payload = self.payload
             added = pin.Inertia(payload.mass, payload.position, np.zeros((3, 3)))
             self.model.inertias[self.model.njoints - 1] = self._base_inertia + added
+            self._pool = pin.ModelPool(self.model, 1)  # the pool holds its own model copy
         ext = self._ext if self._table is None else self._table[self.k]
         if self._sticking:
             self._advance(u, ext)
@@ -220,42 +232,42 @@ class Plant:
         """q̈ (rad/s²) at the current state under motor torque ``u`` (single-valued friction)."""
         return pin.aba(self.model, self.data, self.q, self.dq, self.drive_torque(u, ext)).copy()
 
+    def _aba(self, args: tuple[np.ndarray, ...]) -> np.ndarray:
+        """q̈ (rad/s²) by Pinocchio's batched ABA over the one column ``args``."""
+        pin.abaInParallel(1, self._pool, *args)
+        return self._acc
+
     def _advance_semi_implicit_euler(self, u: np.ndarray, ext: np.ndarray) -> None:
-        m, d, q, v, tau, h, p = self.model, self.data, self.q, self.dq, self._tau, self.h, self._p
-        aba, step = pin.aba, kern.semi_implicit_euler_step
+        q, v, tau, h, p, state = self.q, self.dq, self._tau, self.h, self._p, self._aba_state
+        aba, step = self._aba, kern.semi_implicit_euler_step
         if ext.ndim == 1:
             kern.drive_torque(q, v, u, ext, p, tau)
             for _ in range(self.substeps):
-                step(q, v, aba(m, d, q, v, tau), h, u, ext, p, tau)
+                step(q, v, aba(state), h, u, ext, p, tau)
         else:
             for j in range(self.substeps):
                 kern.drive_torque(q, v, u, ext[j], p, tau)
-                a = aba(m, d, q, v, tau)
-                step(q, v, a, h, u, ext[j], p, tau)
+                step(q, v, aba(state), h, u, ext[j], p, tau)
 
     def _advance_lugre(self, u: np.ndarray, ext: np.ndarray) -> None:
-        m, d, q, v, tau, h, p = self.model, self.data, self.q, self.dq, self._tau, self.h, self._p
-        z, aba, step = self.lugre_z, pin.aba, kern.semi_implicit_euler_lugre_step
+        q, v, tau, h, p, state = self.q, self.dq, self._tau, self.h, self._p, self._aba_state
+        z, aba, step = self.lugre_z, self._aba, kern.semi_implicit_euler_lugre_step
         for j in range(self.substeps):
             e = ext if ext.ndim == 1 else ext[j]
             kern.lugre_drive_torque(q, v, z, u, e, p, tau)
-            step(q, v, z, aba(m, d, q, v, tau), h, u, e, p, tau)
+            step(q, v, z, aba(state), h, u, e, p, tau)
 
     def _advance_rk4(self, u: np.ndarray, ext: np.ndarray) -> None:
-        m, d, q, v, tau, h, p = self.model, self.data, self.q, self.dq, self._tau, self.h, self._p
+        q, v, tau, h, p = self.q, self.dq, self._tau, self.h, self._p
         qs, vs, qacc, vacc = self._qs, self._vs, self._qacc, self._vacc
-        aba, half = pin.aba, 0.5 * h
+        aba, state, stage, half = self._aba, self._aba_state, self._aba_stage, 0.5 * h
         for j in range(self.substeps):
             e = ext if ext.ndim == 1 else ext[j]
             kern.drive_torque(q, v, u, e, p, tau)
-            a = aba(m, d, q, v, tau)
-            kern.rk4_first_stage(q, v, a, half, qs, vs, qacc, vacc, u, e, p, tau)
-            a = aba(m, d, qs, vs, tau)
-            kern.rk4_next_stage(q, v, a, half, qs, vs, qacc, vacc, u, e, p, tau)
-            a = aba(m, d, qs, vs, tau)
-            kern.rk4_next_stage(q, v, a, h, qs, vs, qacc, vacc, u, e, p, tau)
-            a = aba(m, d, qs, vs, tau)
-            kern.rk4_final(q, v, a, h, vs, qacc, vacc, u, e, p, tau)
+            kern.rk4_first_stage(q, v, aba(state), half, qs, vs, qacc, vacc, u, e, p, tau)
+            kern.rk4_next_stage(q, v, aba(stage), half, qs, vs, qacc, vacc, u, e, p, tau)
+            kern.rk4_next_stage(q, v, aba(stage), h, qs, vs, qacc, vacc, u, e, p, tau)
+            kern.rk4_final(q, v, aba(stage), h, vs, qacc, vacc, u, e, p, tau)
 
     def _advance_sticking(self, u: np.ndarray, ext: np.ndarray) -> None:
         m, d, q, v, work, p, drive = (

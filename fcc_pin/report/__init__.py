@@ -39,12 +39,19 @@ Modules, each importing only those above it:
 :mod:`~fcc_pin.report.markdown`           the whole document (:func:`render_markdown`)
 :mod:`~fcc_pin.report.html`               Markdown → HTML page
 :mod:`~fcc_pin.report.writer`             :func:`write_report`
+:mod:`~fcc_pin.report.render`             the figures as jobs for a process pool
 ========================================= ==================================================
+
+Only the figure modules import matplotlib, and only the writers that draw import them (on
+first use), so the Markdown and HTML side, e.g. the command line's dispatching process
+while a pool draws the figures, never loads it. ``write_all_figures`` runs the jobs of
+:mod:`~fcc_pin.report.render`, the one import from below.
 """
 
 from __future__ import annotations
 
-from fcc_pin.report import figures
+from types import ModuleType
+
 from fcc_pin.report.claims import claims_table
 from fcc_pin.report.comparison import PAPER_TRIO, flatten_paper, orderings, paper_comparison
 from fcc_pin.report.criteria import criteria_table
@@ -67,3 +74,12 @@ __all__ = [
     "render_markdown",
     "write_report",
 ]
+
+
+def __getattr__(name: str) -> ModuleType:
+    """``fcc_pin.report.figures`` on first use: importing the package loads no matplotlib."""
+    if name == "figures":
+        import importlib
+
+        return importlib.import_module("fcc_pin.report.figures")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

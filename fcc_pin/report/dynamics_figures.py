@@ -26,6 +26,8 @@ __all__ = [
     "figure_tde_error",
     "figure_transient",
     "write_dynamics_figures",
+    "write_tde_error_figure",
+    "write_transient_figures",
 ]
 
 
@@ -133,14 +135,35 @@ def write_dynamics_figures(
     Returns:
         The PNG paths written.
     """
+    paths = write_transient_figures(transients, directory) if transients is not None else []
+    return paths + write_tde_error_figure(reproduction, directory)
+
+
+def write_transient_figures(
+    transients: Transients, directory: str | os.PathLike[str]
+) -> list[Path]:
+    """Write ``transient_<start>.png`` per start and ``convergence.png`` (none without runs).
+
+    Returns:
+        The PNG paths written.
+    """
     directory = Path(directory)
-    paths: list[Path] = []
-    if transients is not None and transients.results:
-        for start in transients.starts():
-            fig = figure_transient(transients, start)
-            paths.append(save_figure(fig, directory / f"transient_{start}.png"))
-        paths.append(save_figure(figure_convergence(transients), directory / "convergence.png"))
+    if not transients.results:
+        return []
+    paths = [
+        save_figure(figure_transient(transients, start), directory / f"transient_{start}.png")
+        for start in transients.starts()
+    ]
+    return paths + [save_figure(figure_convergence(transients), directory / "convergence.png")]
+
+
+def write_tde_error_figure(
+    reproduction: Reproduction, directory: str | os.PathLike[str]
+) -> list[Path]:
+    """Write ``tde_error.png`` when TDC and FCC ran under significant friction.
+
+    Returns:
+        The PNG path written, or none.
+    """
     fig = figure_tde_error(reproduction)
-    if fig is not None:
-        paths.append(save_figure(fig, directory / "tde_error.png"))
-    return paths
+    return [] if fig is None else [save_figure(fig, Path(directory) / "tde_error.png")]

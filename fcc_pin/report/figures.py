@@ -41,7 +41,6 @@ from fcc_pin.experiments.metrics import Metrics, improvement, window_slice
 from fcc_pin.experiments.reproduce import PAPER, SCENARIOS, Reproduction
 from fcc_pin.loop.result import Result
 from fcc_pin.loop.trajectory import make_trajectory
-from fcc_pin.report.dynamics_figures import write_dynamics_figures
 from fcc_pin.report.labels import (
     CONTROLLER_STYLES,
     FIGURE_KINDS,
@@ -63,9 +62,10 @@ from fcc_pin.report.plotting import (
     save_figure,
     spans_decades,
 )
-from fcc_pin.report.study_figures import write_study_figures
 
 if TYPE_CHECKING:
+    from concurrent.futures import Executor
+
     from fcc_pin.experiments.studies import Studies
     from fcc_pin.experiments.transient import Transients
 
@@ -91,6 +91,7 @@ __all__ = [
     "scenario_title",
     "write_all_figures",
     "write_scenario_figures",
+    "write_summary_figures",
 ]
 
 
@@ -479,11 +480,31 @@ def write_scenario_figures(
     return paths
 
 
+def write_summary_figures(
+    reproduction: Reproduction, directory: str | os.PathLike[str]
+) -> list[Path]:
+    """Write the cross-scenario figures, drawn from ``reproduction.metrics`` alone.
+
+    ``improvement_vs_paper.png`` (when TDC and FCC ran) and ``rms_vs_friction.png``.
+
+    Returns:
+        The PNG paths written.
+    """
+    directory = Path(directory)
+    paths: list[Path] = []
+    fig = figure_improvement_vs_paper(reproduction.metrics, PAPER["improvement_var_pct"])
+    if fig is not None:
+        paths.append(save_figure(fig, directory / "improvement_vs_paper.png"))
+    fig = figure_rms_vs_friction(reproduction.metrics, SCENARIOS)
+    return paths + [save_figure(fig, directory / "rms_vs_friction.png")]
+
+
 def write_all_figures(
     reproduction: Reproduction,
     directory: str | os.PathLike[str],
     studies: Studies | None = None,
     transients: Transients | None = None,
+    executor: Executor | None = None,
 ) -> list[Path]:
     """Write every scenario's figures, the cross-scenario ones, the studies' and the dynamics'.
 
@@ -495,23 +516,15 @@ def write_all_figures(
         transients: Optional :class:`~fcc_pin.experiments.transient.Transients`: adds
             ``transient_<start>.png`` and ``convergence.png``; ``tde_error.png`` is
             written whenever TDC and FCC ran under significant friction.
+        executor: Draws the figures in parallel, e.g. a
+            :func:`~fcc_pin.experiments.reproduce.process_pool` (the jobs of
+            :func:`fcc_pin.report.render.figure_jobs`); ``None`` draws them here. The
+            files are the same.
 
     Returns:
-        All PNG paths written.
+        All PNG paths written: per scenario in :data:`FIGURE_KINDS` order, the
+        cross-scenario ones, the studies', the transients' and the TDE error's.
     """
-    directory = Path(directory)
-    paths: list[Path] = []
-    for scenario in reproduction.results:
-        paths += write_scenario_figures(reproduction, scenario, directory)
-    fig = figure_improvement_vs_paper(reproduction.metrics, PAPER["improvement_var_pct"])
-    if fig is not None:
-        paths.append(save_figure(fig, directory / "improvement_vs_paper.png"))
-    paths.append(
-        save_figure(
-            figure_rms_vs_friction(reproduction.metrics, SCENARIOS),
-            directory / "rms_vs_friction.png",
-        )
-    )
-    if studies is not None:
-        paths += write_study_figures(studies, directory)
-    return paths + write_dynamics_figures(reproduction, transients, directory)
+    from fcc_pin.report.render import render_figures  # the jobs; it imports this module
+
+    return render_figures(reproduction, directory, studies, transients, executor)

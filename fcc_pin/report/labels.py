@@ -13,6 +13,7 @@ __all__ = [
     "CONTROLLER_STYLES",
     "FIGURE_KINDS",
     "KIND_TITLES",
+    "METRICS_ONLY_KINDS",
     "PAPER_FIGURES",
     "caption_for",
     "controller_label",
@@ -23,6 +24,10 @@ __all__ = [
 
 FIGURE_KINDS: tuple[str, ...] = ("tracking", "error", "control", "metrics", "boxplot")
 """Per-scenario figures, in the paper's order."""
+
+METRICS_ONLY_KINDS: frozenset[str] = frozenset({"metrics"})
+"""Per-scenario figures drawn from the metrics alone, not the time series (a pool job
+drawing one gets no runs)."""
 
 PAPER_FIGURES: dict[str, dict[str, int]] = {
     "none": {"tracking": 2, "error": 3, "control": 4, "metrics": 5},

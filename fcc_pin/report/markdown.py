@@ -49,6 +49,7 @@ def render_markdown(
     figures: Sequence[str | os.PathLike[str]] = (),
     timings: Mapping[str, float] | None = None,
     transients: Transients | None = None,
+    substep_check: Any = None,
 ) -> str:
     """The report as Markdown text (figure links relative to ``directory``).
 
@@ -62,6 +63,8 @@ def render_markdown(
         timings: Optional extra wall times to state, label → seconds.
         transients: Optional :class:`~fcc_pin.experiments.transient.Transients` (the
             transient and convergence section and claims; "not testable" without).
+        substep_check: Optional
+            :class:`~fcc_pin.experiments.substep_check.SubstepCheck` (section 8).
     """
     directory = Path(directory)
     by_name = {Path(f).name: Path(f) for f in figures}
@@ -78,7 +81,7 @@ def render_markdown(
         *_measured_section(reproduction, transients, by_name, directory),
         *_claims_section(reproduction, claims, criteria),
         *_discussion_section(disc),
-        *study_section(studies, by_name, directory),
+        *study_section(studies, by_name, directory, substep_check),
         *_appendix(reproduction.base),
     ]
     return "\n".join(lines)

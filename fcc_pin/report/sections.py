@@ -183,20 +183,51 @@ def metrics_rows(reproduction: Reproduction, scenario: str) -> tuple[list[str], 
 # ----------------------------------------------------------------------------- 7. studies
 
 
+def substep_check_lines(check: Any) -> list[str]:
+    """The reproduction's own convergence check (:mod:`fcc_pin.experiments.substep_check`)."""
+    if check is None:
+        return []
+    n = check.substeps
+    columns = ["scenario", "controller", f"Var({n}) j1, j2 (rad²)", f"Var({2 * n}) j1, j2 (rad²)",
+               "change j1, j2 (%)", "estimated distance from converged j1, j2 (%)"]  # fmt: skip
+    rows = [
+        [r["scenario"], r["controller"].upper(), ", ".join(f"{v:.4e}" for v in r["var_n"]),
+         ", ".join(f"{v:.4e}" for v in r["var_2n"]),
+         ", ".join(f"{v:+.2f}" for v in r["change_pct"]),
+         ", ".join(f"{v:+.2f}" for v in r["estimated_distance_pct"])]
+        for r in check.rows
+    ]  # fmt: skip
+    return [
+        "### Convergence check of this report's numbers", "",
+        f"TDC and FCC rerun in the friction scenarios at {2 * n} sub-steps instead of {n} "
+        f"(`{check.integrator}`); the integrators are first order in h, so the distance of "
+        "the reported Var from the converged value is about −2 × the change.", "",
+        table(columns, rows), "", *[f"- {f}" for f in check.findings()], "",
+    ]  # fmt: skip
+
+
 def study_section(
-    studies: Studies | None, figures: Mapping[str, Path], directory: Path
+    studies: Studies | None, figures: Mapping[str, Path], directory: Path, check: Any = None
 ) -> list[str]:
-    """Section 7: what the paper leaves open, measured (one subsection per study).
+    """Section 8: what the paper leaves open, measured (one subsection per study).
 
     Args:
-        studies: A :class:`~fcc_pin.experiments.studies.Studies`; ``None`` writes
-            "Studies not run.".
+        studies: A :class:`~fcc_pin.experiments.studies.Studies`; ``None`` says how to
+            run them.
         figures: Available PNGs by file name (each study names its figure).
         directory: Where the report is written (figure links are relative to it).
+        check: The reproduction's
+            :class:`~fcc_pin.experiments.substep_check.SubstepCheck`, or ``None``.
     """
     lines = ["## 8. What the paper leaves open, measured", ""]
     if studies is None:
-        return [*lines, "Studies not run.", ""]
+        return [
+            *lines,
+            "The open-choice studies (η and s_max, integrator, convergence over 5–100 "
+            "sub-steps for three integrators, q̈ source, initial state) were not run: "
+            "`fcc-pin reproduce --studies` runs them (a few minutes on two cores).", "",
+            *substep_check_lines(check),
+        ]  # fmt: skip
     lines += [
         f"{studies.n_runs} distinct simulations"
         f"{' (quick variant: short runs)' if studies.quick else ''}, "
@@ -205,6 +236,7 @@ def study_section(
         "",
     ]
     lines += _beats_everywhere(studies) + _checks_at_a_glance(studies)
+    lines += substep_check_lines(check)
     for i, study in enumerate(studies, start=1):
         lines += [f"### 8.{i} {study.title}", "", study.question, ""]
         rows = [[_study_cell(r.get(c)) for c in study.columns] for r in study.rows]

@@ -20,6 +20,7 @@ __all__ = [
     "eta_figure",
     "study_figure",
     "variant_figure",
+    "write_study_figure",
     "write_study_figures",
 ]
 
@@ -203,12 +204,17 @@ def write_study_figures(studies: Any, directory: str | os.PathLike[str]) -> list
     Returns:
         The PNG paths.
     """
+    paths = [write_study_figure(study, directory) for study in studies.studies.values()]
+    return [path for path in paths if path is not None]
+
+
+def write_study_figure(study: Study, directory: str | os.PathLike[str]) -> Path | None:
+    """Write ``study.figure_name`` into ``directory`` (created if needed).
+
+    Returns:
+        The PNG path, or ``None`` when the study has no figure (no rows).
+    """
     from fcc_pin.report.plotting import save_figure
 
-    directory = Path(directory)
-    paths = []
-    for study in studies.studies.values():
-        fig = study_figure(study)
-        if fig is not None:
-            paths.append(save_figure(fig, directory / study.figure_name))
-    return paths
+    fig = study_figure(study)
+    return None if fig is None else save_figure(fig, Path(directory) / study.figure_name)

@@ -5,14 +5,11 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from fcc_pin.experiments.reproduce import Reproduction
-from fcc_pin.report.dynamics_figures import write_dynamics_figures
-from fcc_pin.report.figures import write_all_figures
 from fcc_pin.report.html import html_page
 from fcc_pin.report.markdown import render_markdown
-from fcc_pin.report.study_figures import write_study_figures
 
 if TYPE_CHECKING:
     from fcc_pin.experiments.studies import Studies
@@ -32,6 +29,7 @@ def write_report(
     embed_images: bool = False,
     timings: Mapping[str, float] | None = None,
     transients: Transients | None = None,
+    substep_check: Any = None,
 ) -> tuple[Path, Path]:
     """Write ``report.md`` and ``report.html`` into ``directory``.
 
@@ -50,6 +48,8 @@ def write_report(
         timings: Extra wall times (label → s) to state in the report's header.
         transients: Optional :class:`~fcc_pin.experiments.transient.Transients` (the
             transient and convergence section, its figures and claims).
+        substep_check: Optional
+            :class:`~fcc_pin.experiments.substep_check.SubstepCheck` (section 8).
 
     Returns:
         ``(report.md, report.html)`` paths.
@@ -59,10 +59,13 @@ def write_report(
     paths = _figure_paths(reproduction, studies, directory, figures)
     have = {p.name for p in paths}
     if "tde_error.png" not in have or (transients is not None and "convergence.png" not in have):
+        from fcc_pin.report.dynamics_figures import write_dynamics_figures  # matplotlib
+
         written = write_dynamics_figures(reproduction, transients, directory / "figures")
         paths += [p for p in written if p.name not in have]
     text = render_markdown(
-        reproduction, studies, model_check_report, directory, paths, timings, transients
+        reproduction, studies, model_check_report, directory, paths, timings, transients,
+        substep_check,
     )
     md_path = directory / "report.md"
     md_path.write_text(text, encoding="utf-8")
@@ -85,11 +88,15 @@ def _figure_paths(
     are written.
     """
     if figures is None:
+        from fcc_pin.report.figures import write_all_figures  # matplotlib
+
         return write_all_figures(reproduction, directory / "figures", studies=studies)
     paths = [Path(f) for f in figures]
     if studies is not None:
         have = {p.name for p in paths}
         if any(s.figure_name not in have for s in studies):
+            from fcc_pin.report.study_figures import write_study_figures
+
             written = write_study_figures(studies, directory / "figures")
             paths += [p for p in written if p.name not in have]
     return paths

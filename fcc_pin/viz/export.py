@@ -4,6 +4,8 @@
   self-contained HTML page that plays an animated run offline (no server, no
   network).
 * :func:`inline` / :func:`display_inline` show a viewer inside a notebook cell.
+* :func:`write_animations` writes the reproduction's pages, in a worker process when
+  given a pool.
 
 Angles are in rad, times in s, lengths in m.
 """
@@ -13,6 +15,8 @@ from __future__ import annotations
 import contextlib
 import os
 import tempfile
+from collections.abc import Sequence
+from concurrent.futures import Executor
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -25,9 +29,11 @@ if TYPE_CHECKING:
     from fcc_pin.model.robot import Robot
 
 __all__ = [
+    "animation_targets",
     "display_inline",
     "export_html",
     "export_result_html",
+    "export_results_html",
     "inline",
     "scene_html",
     "write_animations",
@@ -169,10 +175,12 @@ def display_inline(viewer: Viewer | None = None, height: int = 400, static: bool
     return viewer
 
 
-def write_animations(
+def animation_targets(
     reproduction: Any, directory: Path, controller: str = "fcc"
-) -> list[Path]:
-    """One offline HTML animation per scenario (``controller``'s run, desired as ghost).
+) -> list[tuple[Any, Path]]:
+    """The runs :func:`write_animations` animates and their pages, one per scenario.
+
+    Creates ``directory/animations``.
 
     Args:
         reproduction: A :class:`~fcc_pin.experiments.reproduce.Reproduction`.
@@ -180,13 +188,46 @@ def write_animations(
         controller: Whose run to animate (the first one when absent).
 
     Returns:
-        The HTML paths.
+        ``(result, path)`` per scenario, ``path`` being ``<scenario>_<controller>.html``.
     """
-    paths = []
     (directory / "animations").mkdir(exist_ok=True)
+    targets = []
     for scenario, by_ctrl in reproduction.results.items():
         name = controller if controller in by_ctrl else next(iter(by_ctrl))
-        path = directory / "animations" / f"{scenario}_{name}.html"
-        export_result_html(by_ctrl[name], path)
-        paths.append(path)
-    return paths
+        targets.append((by_ctrl[name], directory / "animations" / f"{scenario}_{name}.html"))
+    return targets
+
+
+def export_results_html(targets: Sequence[tuple[Any, Path]]) -> list[Path]:
+    """:func:`export_result_html` for every ``(result, path)``, in one process.
+
+    One call (one pool job) for all the pages pays the viewer's imports once.
+
+    Returns:
+        The paths written.
+    """
+    return [export_result_html(result, path) for result, path in targets]
+
+
+def write_animations(
+    reproduction: Any,
+    directory: Path,
+    controller: str = "fcc",
+    executor: Executor | None = None,
+) -> list[Path]:
+    """One offline HTML animation per scenario (``controller``'s run, desired as ghost).
+
+    Args:
+        reproduction: A :class:`~fcc_pin.experiments.reproduce.Reproduction`.
+        directory: Output directory; the pages go into its ``animations/``.
+        controller: Whose run to animate (the first one when absent).
+        executor: Writes the pages in one worker process (e.g. a process pool), which
+            leaves this process free; ``None`` writes them here. The pages are the same.
+
+    Returns:
+        The HTML paths.
+    """
+    targets = animation_targets(reproduction, directory, controller)
+    if executor is None:
+        return export_results_html(targets)
+    return executor.submit(export_results_html, targets).result()

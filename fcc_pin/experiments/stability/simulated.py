@@ -1,0 +1,278 @@
+"""Simulated stability: the instability criterion and the batch evaluator of candidates.
+
+**Criterion** (the same for every quantity and both controllers). A run is *unstable*
+when, within the run,
+
+1. it diverged (non-finite state or |q̇| > ``sim.max_velocity``:
+   :class:`~fcc_pin.errors.SimulationDivergedError`), or
+2. a torque was clipped at the effort limit inside the metrics window (the last half of
+   the run, so the start-up transient does not count), or
+3. it chatters: on some joint the torque rate mean|Δu|/L (N·m/s) over the window exceeds
+   :data:`CHATTER_LIMIT` × that of the *reference run* — TDC with the given config.
+
+Dividing mean|Δu| by L makes the chattering measure comparable across control periods
+(a smooth torque has |Δu| ∝ L). Every test grows with the amplitude of an unstable
+mode, so the verdict is monotone in the swept quantity as long as instability is; an
+unstable mode that grows too slowly to reach any threshold within the run is called
+stable, so the simulated boundary approaches the asymptotic one from above as the run
+lengthens (measured in ``docs/stability.md``). When the reference run is itself
+unstable by 1–2, test 3 is switched off (and the settings say so).
+
+Sub-steps: when L changes the plant's step h = L/``substeps`` is *kept* at its
+configured value (``substeps = round(L/h)``, at least 1), so that every candidate
+integrates the same continuous plant equally accurately and only the sampling changes.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import json
+import os
+import warnings
+from collections.abc import Callable, Iterator, Mapping
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from fcc_pin.config import config_from_dict
+from fcc_pin.errors import ConfigError, FccPinWarning
+from fcc_pin.experiments.reproduce import process_pool
+from fcc_pin.experiments.stability.bisection import Search
+from fcc_pin.experiments.studies.common import CHATTER_LIMIT
+from fcc_pin.experiments.sweep.engine import run_points
+from fcc_pin.experiments.sweep.outcome import RunOutcome
+
+__all__ = ["CHATTER_LIMIT", "Evaluator", "Point", "classify", "point_dict", "torque_rate"]
+
+
+@dataclass(frozen=True)
+class Point:
+    """One candidate run: a controller and the swept values that differ from nominal.
+
+    Attributes:
+        controller: ``"tdc"`` or ``"fcc"``.
+        period: Control period L (s), or ``None`` for the nominal one.
+        delay: Measurement delay (samples), or ``None``.
+        mbar_scale: Factor c on the resolved M̄, or ``None``.
+        eta: FCC's adaptation rate η (1/s²), or ``None``.
+        s_max: FCC's outermost set centre (rad/s), or ``None``.
+    """
+
+    controller: str
+    period: float | None = None
+    delay: int | None = None
+    mbar_scale: float | None = None
+    eta: float | None = None
+    s_max: float | None = None
+
+
+def point_dict(bases: Mapping[str, dict[str, Any]], point: Point, fixed_step: bool) -> dict:
+    """The config dict of ``point`` from the controllers' nominal config dicts.
+
+    Args:
+        bases: ``"tdc"``/``"fcc"`` → the nominal config dict (resolved M̄ and reference).
+        point: The candidate.
+        fixed_step: Keep h = L/substeps when L changes (else keep ``substeps``).
+    """
+    data = copy.deepcopy(bases[point.controller])
+    sim, ctrl = data["sim"], data["controller"]
+    if point.period is not None:
+        if fixed_step:
+            h = float(sim["period"]) / int(sim["substeps"])
+            sim["substeps"] = max(1, int(round(point.period / h)))
+        sim["period"] = float(point.period)
+    if point.delay is not None:
+        data["sensing"]["delay"] = int(point.delay)
+    if point.mbar_scale is not None:
+        ctrl["mbar"] = [float(point.mbar_scale) * float(v) for v in ctrl["mbar"]]
+    if point.eta is not None:
+        ctrl["eta"] = float(point.eta)
+    if point.s_max is not None:
+        ctrl["s_max"] = float(point.s_max)
+    return data
+
+
+def torque_rate(outcome: RunOutcome, period: float) -> np.ndarray | None:
+    """mean|Δu|/L per joint over the window (N·m/s), ``None`` without metrics."""
+    if outcome.metrics is None:
+        return None
+    return np.asarray(outcome.metrics.mean_du, dtype=float) / float(period)
+
+
+def classify(
+    outcome: RunOutcome, period: float, reference_rate: np.ndarray | None
+) -> tuple[bool, str]:
+    """(stable, reason) of one run by the module's criterion.
+
+    Args:
+        outcome: The run.
+        period: Its control period L (s).
+        reference_rate: The reference run's :func:`torque_rate`, ``None`` to skip test 3.
+
+    Returns:
+        ``(True, "stable")`` or ``(False, "diverged" | "saturates" | "chatters")``.
+
+    Raises:
+        ConfigError: For a run that failed for another reason (bad config, dead worker).
+    """
+    if outcome.status == "error":
+        raise ConfigError(f"stability: a run failed: {outcome.error.splitlines()[0]}")
+    if outcome.diverged:
+        return False, "diverged"
+    if any(int(s) > 0 for s in outcome.window_saturation):
+        return False, "saturates"
+    rate = torque_rate(outcome, period)
+    if reference_rate is not None and rate is not None:
+        ratio = rate / np.maximum(reference_rate, 1e-300)
+        if np.nanmax(ratio) > CHATTER_LIMIT:
+            return False, "chatters"
+    return True, "stable"
+
+
+class Evaluator:
+    """Runs candidate points on the sweep engine and classifies them, with a cache.
+
+    Args:
+        bases: ``"tdc"``/``"fcc"`` → nominal config dict.
+        fixed_step: See :func:`point_dict`.
+        workers: Worker processes of :func:`~fcc_pin.experiments.sweep.engine.run_points`.
+        progress: Called with one-line messages.
+    """
+
+    def __init__(
+        self,
+        bases: Mapping[str, dict[str, Any]],
+        fixed_step: bool = True,
+        workers: int | None = None,
+        progress: Callable[[str], None] | None = None,
+    ) -> None:
+        self.bases = {k: copy.deepcopy(v) for k, v in bases.items()}
+        self.fixed_step = fixed_step
+        self.workers = workers
+        self.progress = progress
+        self.outcomes: dict[str, tuple[RunOutcome, float]] = {}
+        self.reference_rate: np.ndarray | None = None
+        self.chatter_test = True
+        self.runs = 0
+        self.simulated_seconds = 0.0
+        self.loop_seconds = 0.0
+        self._pool: Executor | None = None  # one pool for every round (start-up ~1.5 s/worker)
+        for data in self.bases.values():
+            config_from_dict(data)  # raises ConfigError on a bad nominal config
+
+    def _key(self, data: dict[str, Any]) -> str:
+        return json.dumps(data, sort_keys=True)
+
+    def _run(self, datas: list[dict[str, Any]]) -> None:
+        todo: dict[str, dict[str, Any]] = {}
+        for d in datas:
+            key = self._key(d)
+            if key not in self.outcomes:
+                todo[key] = d
+        if not todo:
+            return
+        for data in todo.values():
+            config_from_dict(data)  # a bad candidate is the caller's error: fail early
+        with quiet_runs():
+            if self._pool is None and self.workers != 1:
+                self._pool = process_pool(self.workers)
+            if self._pool is None:
+                outcomes = run_points(list(todo.values()), workers=1)
+            else:
+                outcomes = run_points(list(todo.values()), executor=self._pool)
+        for (key, data), outcome in zip(todo.items(), outcomes, strict=True):
+            self.outcomes[key] = (outcome, float(data["sim"]["period"]))
+            self.runs += 1
+            self.simulated_seconds += float(data["sim"]["duration"])
+            self.loop_seconds += float(outcome.wall_time)
+
+    def close(self) -> None:
+        """Shut the worker pool down (the evaluator can still be used: it starts a new one)."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+
+    def _ensure_reference(self, extra: list[dict[str, Any]]) -> None:
+        if self.reference_rate is not None or not self.chatter_test:
+            return
+        reference = self.bases["tdc"]
+        self._run([reference, *extra])
+        outcome, period = self.outcomes[self._key(reference)]
+        ok, _ = classify(outcome, period, None)
+        if ok:
+            self.reference_rate = torque_rate(outcome, period)
+        else:
+            self.chatter_test = False
+
+    def verdicts(self, points: list[Point]) -> list[tuple[bool, str]]:
+        """(stable, reason) of each point, running what is not cached in one batch."""
+        datas = [point_dict(self.bases, p, self.fixed_step) for p in points]
+        self._ensure_reference(datas)
+        self._run(datas)
+        out = []
+        for data in datas:
+            outcome, period = self.outcomes[self._key(data)]
+            out.append(classify(outcome, period, self.reference_rate))
+        return out
+
+    def __call__(self, points: list[tuple[Search, float]]) -> list[bool]:
+        """The batch predicate of :func:`~.bisection.run_searches` (payload → Point)."""
+        made = [search.payload(x) for search, x in points]
+        verdicts = self.verdicts(made)
+        if self.progress is not None:
+            unstable = sum(not ok for ok, _ in verdicts)
+            self.progress(f"  {len(made)} candidates: {unstable} unstable")
+        return [ok for ok, _ in verdicts]
+
+    def settings(self) -> dict[str, Any]:
+        """The criterion and the run count, for the JSON output."""
+        return {
+            "criterion": (
+                "unstable if the run diverged, or clipped a torque at the effort limit in "
+                "the metrics window (last half of the run), or "
+                + (
+                    f"its mean|Δu|/L exceeded {CHATTER_LIMIT:g}× the nominal TDC run's on a joint"
+                    if self.chatter_test
+                    else "(chatter test off: the nominal TDC run is itself unstable)"
+                )
+            ),
+            "chatter_limit": CHATTER_LIMIT if self.chatter_test else None,
+            "reference_torque_rate": None
+            if self.reference_rate is None
+            else [float(x) for x in self.reference_rate],
+            "runs": self.runs,
+            "simulated_seconds": self.simulated_seconds,
+            "loop_seconds": self.loop_seconds,
+            "substeps": "h kept" if self.fixed_step else "substeps kept",
+        }
+
+
+QUIET_PREFIXES: tuple[str, ...] = ("controller.mbar", "plant.integrator", "reference adjusted")
+"""Starts of the warnings a candidate run may give (see :func:`quiet_runs`)."""
+
+
+@contextlib.contextmanager
+def quiet_runs() -> Iterator[None]:
+    """Silence :class:`FccPinWarning` of the candidate runs, here and in spawned workers.
+
+    Off-nominal candidates warn by design (an M̄ beyond eq. 12 …); the nominal config's
+    own warnings are shown once, when it is resolved. Spawned workers read the filter
+    from ``PYTHONWARNINGS`` (restored afterwards), where a category of ours cannot be
+    named (it is not importable at interpreter start-up): the rules match the starts of
+    the loop's warning messages instead.
+    """
+    rule = ",".join(f"ignore:{start}" for start in QUIET_PREFIXES)
+    old = os.environ.get("PYTHONWARNINGS")
+    os.environ["PYTHONWARNINGS"] = f"{old},{rule}" if old else rule
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", FccPinWarning)
+            yield
+    finally:
+        if old is None:
+            os.environ.pop("PYTHONWARNINGS", None)
+        else:
+            os.environ["PYTHONWARNINGS"] = old

@@ -1,0 +1,50 @@
+"""Sweeps at scale: many runs in batches, locally or on a Dask cluster, stored resumably.
+
+- :mod:`~fcc_pin.experiments.sweep.outcome`: :class:`RunOutcome`, the compact result of
+  one run, and :func:`outcome_from`.
+- :mod:`~fcc_pin.experiments.sweep.engine`: :func:`run_points`, the batch runner (local
+  processes or Dask); :mod:`~fcc_pin.experiments.sweep.worker` is what a worker runs,
+  :mod:`~fcc_pin.experiments.sweep.cluster` the Dask side.
+- :mod:`~fcc_pin.experiments.sweep.spec`: :class:`SweepSpec` (``--grid``, ``--random``,
+  ``--lhs``, ``--seeds``), :func:`build_spec` and :func:`expand`; the seeded draws are in
+  :mod:`~fcc_pin.experiments.sweep.sampling`.
+- :mod:`~fcc_pin.experiments.sweep.store`: the resumable output directory.
+- :mod:`~fcc_pin.experiments.sweep.table`: ``sweep.csv`` and the figures' metric.
+- :mod:`~fcc_pin.experiments.sweep.run`: :func:`run_sweep`, all of it in one call.
+- :mod:`~fcc_pin.experiments.sweep.progress`: the command line's progress bar.
+
+Example::
+
+    from fcc_pin import load_config
+    from fcc_pin.experiments.sweep import build_spec, run_sweep
+
+    base = load_config(None, ["sim.duration=5"])
+    spec = build_spec(base, grid=["controller.eta=log:100:1e4:5", "plant.friction.fc=0,50"])
+    sweep = run_sweep(spec, base, "eta-fc", workers=2)
+    print(sweep.summary())
+"""
+
+from fcc_pin.experiments.sweep.cluster import connect
+from fcc_pin.experiments.sweep.engine import run_points
+from fcc_pin.experiments.sweep.outcome import RunOutcome, outcome_from
+from fcc_pin.experiments.sweep.progress import ProgressBar
+from fcc_pin.experiments.sweep.run import SweepRun, run_sweep
+from fcc_pin.experiments.sweep.spec import Point, SweepSpec, build_spec, expand
+from fcc_pin.experiments.sweep.table import check_metric, metric_label, metric_value
+
+__all__ = [
+    "Point",
+    "ProgressBar",
+    "RunOutcome",
+    "SweepRun",
+    "SweepSpec",
+    "build_spec",
+    "check_metric",
+    "connect",
+    "expand",
+    "metric_label",
+    "metric_value",
+    "outcome_from",
+    "run_points",
+    "run_sweep",
+]
