@@ -23,7 +23,6 @@ from fcc_pin.config import RunConfig, apply_overrides, config_from_dict, config_
 from fcc_pin.errors import ConfigError, FccPinError, OutputExistsError
 from fcc_pin.experiments.metrics import Metrics, compute_metrics, improvement
 from fcc_pin.loop.result import Result
-from fcc_pin.model.robot import Robot, load_robot_from_config
 
 SCENARIOS: dict[str, float] = {"none": 0.0, "normal": 50.0, "significant": 100.0}
 """Scenario name → Fv = Fc on both joints (N·m·s/rad and N·m), Sections 4.1–4.3."""
@@ -133,9 +132,6 @@ def scenario_config(base: RunConfig, scenario: str, controller: str) -> RunConfi
     return config_from_dict(data)
 
 
-_WORKER_ROBOTS: dict[str, Robot] = {}
-
-
 class _Pool(ProcessPoolExecutor):
     """A process pool whose ``with`` block drops the jobs not yet started on an error."""
 
@@ -210,14 +206,11 @@ def run_jobs(jobs: Sequence[Job], executor: Executor | None = None) -> list[Any]
 
 
 def _simulate_batch_job(configs: list[RunConfig]) -> list[Result | FccPinError]:
-    """Run configurations in lockstep in a worker, loading each robot once per process."""
+    """Run one batch of :func:`plan_batches` (one robot) in lockstep in a worker."""
+    from fcc_pin.experiments.sweep.worker import worker_robot
     from fcc_pin.loop.batch import simulate_batch
 
-    key = json.dumps(config_to_dict(configs[0].robot), sort_keys=True)
-    if key not in _WORKER_ROBOTS:
-        _WORKER_ROBOTS[key] = load_robot_from_config(configs[0].robot)
-    same = all(json.dumps(config_to_dict(c.robot), sort_keys=True) == key for c in configs)
-    return simulate_batch(configs, robot=_WORKER_ROBOTS[key] if same else None)
+    return simulate_batch(configs, robot=worker_robot(configs[0]))
 
 
 def run_configs(

@@ -233,6 +233,7 @@ class BatchPlant:
         self._cols_in = np.zeros((size, 1, n))  # τ
         columns = (self._cols_q, self._cols_v, self._cols_in, self._cols_out)
         self._pin_args = tuple(a.reshape(size, n).T for a in columns)
+        self._columns = tuple(a[:, 0] for a in columns)  # (B, n) views: q, q̇, τ, q̈
         self._models = [plant.model for plant in plants]
         self._datas = [plant.data for plant in plants]
         self._addresses = np.array([_data_addresses(d, n) for d in self._datas], dtype=np.intp)
@@ -267,9 +268,7 @@ class BatchPlant:
         else:
             q_in, v_in, a_in, out = self._pin_args
             aba, drive, step = pin.abaInParallel, _drive_batch, _semi_implicit_batch
-            cq, cv, tau, h, lugre = self._cols_q[:, 0], self._cols_v[:, 0], self._cols_in[:, 0], \
-                self.h, self.lugre  # fmt: skip
-            acc = self._cols_out[:, 0]
+            (cq, cv, tau, acc), h, lugre = self._columns, self.h, self.lugre
             _period_start(work, active)
             for j in range(self.substeps):
                 drive(work, p, ext, u, j, lugre, cq, cv, tau, active)
@@ -282,8 +281,7 @@ class BatchPlant:
         work, p, ext, threads, pool, h = self.work, self.p, self.ext, self.threads, self._pool, \
             self.h  # fmt: skip
         q_in, v_in, a_in, out = self._pin_args
-        cq, cv, tau, acc = self._cols_q[:, 0], self._cols_v[:, 0], self._cols_in[:, 0], \
-            self._cols_out[:, 0]  # fmt: skip
+        cq, cv, tau, acc = self._columns
         qs, vs, qacc, vacc = self._rk4
         aba, stage = pin.abaInParallel, _rk4_stage_batch
         _period_start(work, active)

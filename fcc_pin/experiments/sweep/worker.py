@@ -15,7 +15,7 @@ from typing import Any
 from fcc_pin.config import RunConfig, config_from_dict, config_to_dict
 from fcc_pin.experiments.sweep.outcome import RunOutcome, outcome_from
 
-__all__ = ["robot_key", "run_batch", "section"]
+__all__ = ["robot_key", "run_batch", "section", "worker_robot"]
 
 
 def section(data: Mapping[str, Any], name: str) -> Mapping[str, Any]:
@@ -32,7 +32,8 @@ def robot_key(data: Mapping[str, Any]) -> str:
 _ROBOTS: dict[str, Any] = {}
 
 
-def _robot(config: RunConfig) -> Any:
+def worker_robot(config: RunConfig) -> Any:
+    """The robot of ``config.robot``, loaded once per process (workers reuse it)."""
     from fcc_pin.model.robot import load_robot_from_config
 
     key = json.dumps(config_to_dict(config.robot), sort_keys=True)
@@ -67,7 +68,7 @@ def run_batch(datas: Sequence[Mapping[str, Any]]) -> list[RunOutcome]:
     for _key, group_iter in groupby(valid, key=lambda item: robot_key(datas[item[0]])):
         group = list(group_iter)
         try:
-            robot = _robot(group[0][1])
+            robot = worker_robot(group[0][1])
         except Exception as exc:  # noqa: BLE001
             for i, _config in group:
                 outcomes[i] = outcome_from(exc, datas[i])
