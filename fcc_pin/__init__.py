@@ -6,7 +6,7 @@ URDF arm, simulated exactly with Pinocchio.
 Typical use::
 
     import fcc_pin
-    config = fcc_pin.load_config(overrides=["plant.friction.fv=50", "plant.friction.fc=50"])
+    config = fcc_pin.load_config().with_(plant__friction__fv=50.0, plant__friction__fc=50.0)
     result = fcc_pin.simulate(config)
     print(fcc_pin.compute_metrics(result).RMS)
 """
@@ -17,7 +17,14 @@ __version__ = "0.1.0"
 
 from typing import Any
 
-from fcc_pin.config import RunConfig, config_from_dict, config_to_dict, load_config, replace
+from fcc_pin.config import (
+    RunConfig,
+    config_from_dict,
+    config_hash,
+    config_to_dict,
+    load_config,
+    replace,
+)
 from fcc_pin.controllers import CONTROLLERS, Controller, ControllerConfig
 from fcc_pin.controllers import make_controller as _make_controller
 from fcc_pin.errors import (
@@ -83,6 +90,7 @@ __all__ = [
     "__version__",
     "compute_metrics",
     "config_from_dict",
+    "config_hash",
     "config_to_dict",
     "improvement",
     "load_config",

@@ -1,9 +1,17 @@
-"""Typed run configuration: dataclasses, TOML/JSON loading, ``--set`` overrides, validation.
+"""Typed run configuration: dataclasses, TOML/JSON loading, ``--set`` overrides, variants.
 
 A run is fully determined by one :class:`RunConfig` (and its ``sim.seed``). Configs
-are plain dataclasses; :func:`config_from_dict` builds one from a nested mapping and
-checks every key and value, raising :class:`~fcc_pin.errors.ConfigError` with a
-message that names the dotted key, the value and what was expected.
+are frozen dataclasses; :func:`config_from_dict` builds one from a nested mapping and
+checks every key and value (:mod:`fcc_pin.config_values`), raising
+:class:`~fcc_pin.errors.ConfigError` with a message that names the dotted key, the
+value and what was expected.
+
+Variants of a config are built in one way, a typed nested replace whose keys are field
+paths joined by ``__``: ``cfg.with_(plant__friction__fv=50.0, controller__eta=100.0)``,
+also spelled :func:`replace` ``(cfg, ...)``. Values are checked exactly as TOML input
+is. Dotted ``key=value`` strings belong to the command line and config files only
+(:func:`load_config`, :func:`apply_overrides`, :func:`override_changes`).
+:func:`config_hash` gives a config's stable content hash.
 
 Per-joint quantities are *vectors*: a scalar (applied to every joint) or a sequence
 with one entry per joint. Their length is checked against the robot when a run is
@@ -13,19 +21,22 @@ built (:func:`per_joint`).
 from __future__ import annotations
 
 import dataclasses
-import difflib
+import hashlib
 import json
-import math
 import sys
-import types
-import typing
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal, Union
+from typing import Any, Literal
 
-import numpy as np
-
+from fcc_pin.config_values import (
+    build,
+    config_to_dict,
+    convert,
+    field_types,
+    is_controller,
+    unknown_key,
+)
 from fcc_pin.controllers import CONTROLLERS, ControllerConfig
 from fcc_pin.errors import ConfigError
 from fcc_pin.vectors import Vector, ge0, gt0
@@ -35,9 +46,33 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - exercised on Python 3.10 only
     import tomli as tomllib
 
+__all__ = [
+    "DisturbanceConfig",
+    "FrictionConfig",
+    "InitialConfig",
+    "MetricsConfig",
+    "NoiseConfig",
+    "PayloadConfig",
+    "PlantConfig",
+    "RobotConfig",
+    "RunConfig",
+    "SensingConfig",
+    "SimConfig",
+    "TrajectoryConfig",
+    "apply_overrides",
+    "config_from_dict",
+    "config_hash",
+    "config_to_dict",
+    "load_config",
+    "merge_changes",
+    "override_changes",
+    "parse_override",
+    "read_config_file",
+    "replace",
+]
 
 
-@dataclass
+@dataclass(frozen=True)
 class RobotConfig:
     """Which arm to simulate.
 
@@ -65,7 +100,7 @@ class RobotConfig:
     tip: str = ""
 
 
-@dataclass
+@dataclass(frozen=True)
 class TrajectoryConfig:
     """Desired joint trajectory: the paper's sine or a smooth point-to-point motion.
 
@@ -100,7 +135,7 @@ class TrajectoryConfig:
     limit_policy: Literal["refuse", "scale"] = "scale"
 
 
-@dataclass
+@dataclass(frozen=True)
 class FrictionConfig:
     """Joint friction: eq. 41 by default, optionally Stribeck, LuGre and cogging.
 
@@ -137,7 +172,7 @@ class FrictionConfig:
     cogging_phase: Vector = 0.0
 
 
-@dataclass
+@dataclass(frozen=True)
 class DisturbanceConfig:
     """A time-varying external torque τ_d(t) (N·m), opposing the motor as in eq. 1.
 
@@ -158,7 +193,7 @@ class DisturbanceConfig:
     width: float = field(default=0.01, metadata=gt0("s"))
 
 
-@dataclass
+@dataclass(frozen=True)
 class PayloadConfig:
     """A payload attached to the last link mid-run; only the plant's model changes.
 
@@ -174,7 +209,7 @@ class PayloadConfig:
     position: tuple[float, ...] | None = None
 
 
-@dataclass
+@dataclass(frozen=True)
 class PlantConfig:
     """The simulated arm's physics beyond the rigid-body model.
 
@@ -201,7 +236,7 @@ class PlantConfig:
     engine: Literal["pinocchio", "mujoco"] = "pinocchio"
 
 
-@dataclass
+@dataclass(frozen=True)
 class SimConfig:
     """Sampled-data loop timing.
 
@@ -226,7 +261,7 @@ class SimConfig:
     log_every: int | Literal["auto"] = field(default="auto", metadata={"ge": 1, "doc": "samples"})
 
 
-@dataclass
+@dataclass(frozen=True)
 class NoiseConfig:
     """Additive Gaussian measurement noise (seeded by ``sim.seed``).
 
@@ -239,7 +274,7 @@ class NoiseConfig:
     velocity: float = field(default=0.0, metadata=ge0("rad/s"))
 
 
-@dataclass
+@dataclass(frozen=True)
 class SensingConfig:
     """What the controller measures.
 
@@ -285,7 +320,7 @@ class SensingConfig:
         )
 
 
-@dataclass
+@dataclass(frozen=True)
 class InitialConfig:
     """Initial state of the arm.
 
@@ -301,7 +336,7 @@ class InitialConfig:
     dq: Vector | None = None
 
 
-@dataclass
+@dataclass(frozen=True)
 class MetricsConfig:
     """How tracking errors are summarised.
 
@@ -312,7 +347,7 @@ class MetricsConfig:
     window_periods: float = field(default=3.0, metadata=gt0("periods"))
 
 
-@dataclass
+@dataclass(frozen=True)
 class RunConfig:
     """Everything that determines one simulation run."""
 
@@ -330,140 +365,12 @@ class RunConfig:
         """Number of control samples of the run."""
         return int(round(self.sim.duration / self.sim.period))
 
+    def with_(self, **changes: Any) -> RunConfig:
+        """A validated copy with ``changes``: ``cfg.with_(plant__friction__fv=50.0)``.
 
-# ----------------------------------------------------------------------------- loading
-
-
-def _describe(value: Any) -> str:
-    if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)  # quoted, control characters escaped
-    return repr(value)
-
-
-def _is_number(value: Any) -> bool:
-    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
-
-
-def _convert(value: Any, tp: Any, key: str, meta: Mapping[str, Any]) -> Any:
-    """Convert ``value`` to annotation ``tp`` or raise a ConfigError naming ``key``."""
-    origin = typing.get_origin(tp)
-    if origin in (Union, types.UnionType):
-        options = tuple(o for o in typing.get_args(tp) if o is not type(None))
-        if len(options) < len(typing.get_args(tp)) and (value is None or value == "none"):
-            return None
-        literals = [o for o in options if typing.get_origin(o) is Literal]
-        if isinstance(value, str) and literals:
-            return _convert(value, literals[0], key, meta)
-        options = tuple(o for o in options if typing.get_origin(o) is not Literal)
-        if set(options) == {float, tuple[float, ...]}:  # a Vector: scalar or per joint
-            if _is_number(value):
-                return _convert(value, float, key, meta)
-            if isinstance(value, (list, tuple, np.ndarray)):
-                return _convert(value, tuple[float, ...], key, meta)
-            raise ConfigError(
-                f"{key} = {_describe(value)}: expected a number or a list of numbers "
-                "(one per joint)"
-            )
-        errors = []
-        for option in options:
-            try:
-                return _convert(value, option, key, meta)
-            except ConfigError as exc:
-                errors.append(exc)
-        raise errors[-1]
-    if origin is Literal:
-        choices = typing.get_args(tp)
-        if value not in choices:
-            close = difflib.get_close_matches(str(value), [str(c) for c in choices], n=1)
-            hint = f" (did you mean {_describe(close[0])}?)" if close else ""
-            raise ConfigError(
-                f"{key} = {_describe(value)}: expected one of "
-                f"{', '.join(_describe(c) for c in choices)}{hint}"
-            )
-        return value
-    if origin is tuple:
-        (item_tp, _ellipsis) = typing.get_args(tp)
-        if isinstance(value, (str, bytes)) or not isinstance(value, Sequence):
-            if isinstance(value, np.ndarray):
-                value = value.tolist()
-            else:
-                raise ConfigError(f"{key} = {_describe(value)}: expected a list")
-        return tuple(_convert(v, item_tp, f"{key}[{i}]", meta) for i, v in enumerate(value))
-    if tp is float:
-        if not _is_number(value):
-            raise ConfigError(f"{key} = {_describe(value)}: expected a number")
-        number = float(value)
-        if not math.isfinite(number):
-            raise ConfigError(f"{key} = {_describe(value)}: expected a finite number")
-        _check_bounds(number, key, meta)
-        return number
-    if tp is int:
-        if isinstance(value, float) and value.is_integer():
-            value = int(value)
-        if not isinstance(value, (int, np.integer)) or isinstance(value, bool):
-            raise ConfigError(f"{key} = {_describe(value)}: expected an integer")
-        _check_bounds(int(value), key, meta)
-        return int(value)
-    if tp is bool:
-        if not isinstance(value, bool):
-            raise ConfigError(f"{key} = {_describe(value)}: expected true or false")
-        return value
-    if tp is str:
-        if not isinstance(value, str):
-            raise ConfigError(f"{key} = {_describe(value)}: expected a string")
-        return value
-    if dataclasses.is_dataclass(tp):
-        return _build(tp, value, key)
-    raise TypeError(f"unsupported config annotation {tp!r} for {key}")  # pragma: no cover
-
-
-def _check_bounds(number: float, key: str, meta: Mapping[str, Any]) -> None:
-    unit = f" {meta['doc']}" if "doc" in meta else ""
-    if "gt" in meta and not number > meta["gt"]:
-        raise ConfigError(f"{key} = {number!r}: expected a value > {meta['gt']}{unit}")
-    if "ge" in meta and not number >= meta["ge"]:
-        raise ConfigError(f"{key} = {number!r}: expected a value >= {meta['ge']}{unit}")
-    if "le" in meta and not number <= meta["le"]:
-        raise ConfigError(f"{key} = {number!r}: expected a value <= {meta['le']}{unit}")
-
-
-def _build(cls: type, data: Any, prefix: str) -> Any:
-    """Build dataclass ``cls`` from mapping ``data``; unknown keys are errors."""
-    where = prefix or "the configuration"
-    if dataclasses.is_dataclass(data) and isinstance(data, cls):
-        data = config_to_dict(data)
-    if not isinstance(data, Mapping):
-        raise ConfigError(f"{where} = {_describe(data)}: expected a table of keys")
-    if cls is ControllerConfig or (isinstance(cls, type) and issubclass(cls, ControllerConfig)):
-        cls = _controller_class(data, prefix)
-    hints = typing.get_type_hints(cls)
-    names = [f.name for f in dataclasses.fields(cls)]
-    for key in data:
-        if key not in names:
-            dotted = f"{prefix}.{key}" if prefix else str(key)
-            close = difflib.get_close_matches(str(key), names, n=1)
-            hint = f"; did you mean {prefix + '.' if prefix else ''}{close[0]}?" if close else ""
-            raise ConfigError(
-                f"unknown key {dotted}{hint} (known keys of {where}: {', '.join(names)})"
-            )
-    kwargs = {}
-    for f in dataclasses.fields(cls):
-        if f.name in data:
-            dotted = f"{prefix}.{f.name}" if prefix else f.name
-            kwargs[f.name] = _convert(data[f.name], hints[f.name], dotted, f.metadata)
-    return cls(**kwargs)
-
-
-def _controller_class(data: Mapping[str, Any], prefix: str) -> type:
-    name = data.get("name", "fcc")
-    if not isinstance(name, str) or name not in CONTROLLERS:
-        close = difflib.get_close_matches(str(name), list(CONTROLLERS), n=1)
-        hint = f" (did you mean {_describe(close[0])}?)" if close else ""
-        raise ConfigError(
-            f"{prefix}.name = {_describe(name)}: expected one of "
-            f"{', '.join(_describe(c) for c in CONTROLLERS)}{hint}"
-        )
-    return CONTROLLERS[name].config
+        The method spelling of :func:`replace`, which documents the keys and values.
+        """
+        return replace(self, **changes)
 
 
 def config_from_dict(data: Mapping[str, Any]) -> RunConfig:
@@ -478,20 +385,7 @@ def config_from_dict(data: Mapping[str, Any]) -> RunConfig:
     Raises:
         ConfigError: For an unknown key or a value of the wrong type or range.
     """
-    return _build(RunConfig, data, "")
-
-
-def config_to_dict(config: Any) -> dict[str, Any]:
-    """Return a JSON-serialisable nested dict of a config dataclass (tuples become lists)."""
-
-    def plain(value: Any) -> Any:
-        if isinstance(value, tuple):
-            return [plain(v) for v in value]
-        if isinstance(value, dict):
-            return {k: plain(v) for k, v in value.items()}
-        return value
-
-    return plain(dataclasses.asdict(config))
+    return build(RunConfig, data, "")
 
 
 def parse_override(text: str) -> tuple[str, Any]:
@@ -523,22 +417,39 @@ def apply_overrides(data: Mapping[str, Any], overrides: Sequence[str]) -> dict[s
     result = json.loads(json.dumps(data))
     for text in overrides:
         key, value = parse_override(text)
-        parts = key.split(".")
-        node = result
-        for i, part in enumerate(parts[:-1]):
-            child = node.setdefault(part, {})
-            if not isinstance(child, dict):
-                raise ConfigError(
-                    f"--set {text!r}: {'.'.join(parts[: i + 1])} is a value, not a table"
-                )
-            node = child
-        if parts == ["controller", "name"] and node.get("name", value) != value:
-            new = CONTROLLERS.get(value) if isinstance(value, str) else None
-            known = {f.name for f in dataclasses.fields(new.config)} if new else set()
-            for old_key in [k for k in node if k not in known]:
-                del node[old_key]
-        node[parts[-1]] = value
+        _merge(result, key.split("."), value, f"--set {text!r}")
     return result
+
+
+def merge_changes(data: Mapping[str, Any], changes: Mapping[str, Any]) -> dict[str, Any]:
+    """A copy of nested mapping ``data`` with typed ``changes`` written in, unchecked.
+
+    The mapping form of :func:`replace` (same keys, same controller switch), for a
+    combination that is to be checked later — a sweep point that no config may accept
+    is run as an error point. Values must be JSON-serialisable.
+
+    Raises:
+        ConfigError: When a key path runs through a value.
+    """
+    result = json.loads(json.dumps(data))
+    for name, value in changes.items():
+        _merge(result, name.split("__"), value, name.replace("__", "."))
+    return result
+
+
+def _merge(node: dict[str, Any], parts: list[str], value: Any, where: str) -> None:
+    """Write ``value`` at key path ``parts`` of nested dict ``node`` (``where`` names it)."""
+    for i, part in enumerate(parts[:-1]):
+        child = node.setdefault(part, {})
+        if not isinstance(child, dict):
+            raise ConfigError(f"{where}: {'.'.join(parts[: i + 1])} is a value, not a table")
+        node = child
+    if parts == ["controller", "name"] and node.get("name", value) != value:
+        new = CONTROLLERS.get(value) if isinstance(value, str) else None
+        known = {f.name for f in dataclasses.fields(new.config)} if new else set()
+        for old_key in [k for k in node if k not in known]:
+            del node[old_key]
+    node[parts[-1]] = value
 
 
 def read_config_file(path: str | Path) -> dict[str, Any]:
@@ -575,13 +486,106 @@ def load_config(path: str | Path | None = None, overrides: Sequence[str] = ()) -
     return config_from_dict(apply_overrides(data, overrides))
 
 
-def replace(config: RunConfig, **changes: Any) -> RunConfig:
-    """Return a validated copy of ``config`` with dotted-key changes.
+def override_changes(overrides: Sequence[str]) -> dict[str, Any]:
+    """Read ``dotted.key=value`` strings (``--set``, ``--grid`` values) as typed changes.
 
-    Example: ``replace(cfg, **{"controller.eta": 100.0, "plant.friction.fv": 50.0})``.
+    The boundary between the command line and :func:`replace`: ``"plant.friction.fv=50"``
+    becomes ``{"plant__friction__fv": 50}``. Values are read as TOML, as by
+    :func:`parse_override`; they are checked when the changes are applied.
+
+    Raises:
+        ConfigError: For a string without ``=`` or with an empty key.
     """
-    overrides = [
-        f"{key}={'none' if value is None else json.dumps(value)}"
-        for key, value in changes.items()
-    ]
-    return config_from_dict(apply_overrides(config_to_dict(config), overrides))
+    changes: dict[str, Any] = {}
+    for text in overrides:
+        key, value = parse_override(text)
+        name = key.replace(".", "__")
+        changes.pop(name, None)  # a repeated key applies in its last position, as --set does
+        changes[name] = value
+    return changes
+
+
+def replace(config: RunConfig, **changes: Any) -> RunConfig:
+    """Return a validated copy of ``config`` with typed nested ``changes``.
+
+    Each keyword is a field path joined by ``__``; changes apply in order::
+
+        replace(cfg, plant__friction__fv=50.0, controller__eta=100.0)
+        cfg.with_(plant__friction__fv=50.0, controller__eta=100.0)   # the same
+
+    A value is checked exactly as the same value in a TOML file (type, range, per-joint
+    vector, literal choice), with the key named in dotted form in the error; a whole
+    section may be given as its dataclass or a mapping (``plant__friction={"fv": 5}``).
+    Setting ``controller__name`` to another controller switches the controller section
+    to that controller's config class: the keys both classes know keep their values,
+    the others take the new class's defaults (as ``--set controller.name=…`` does).
+    Sections not on a changed path are shared with ``config`` (configs are frozen).
+
+    Args:
+        config: The configuration to vary.
+        **changes: ``section__…__field=value`` pairs.
+
+    Returns:
+        The new configuration; ``config`` itself is unchanged.
+
+    Raises:
+        ConfigError: For an unknown key (named in dotted form, with a did-you-mean) or
+            a value of the wrong type or range.
+    """
+    for name, value in changes.items():
+        path = name.split("__")
+        if not all(path) or any("." in part for part in path):
+            raise ConfigError(
+                f"{name}: expected a key path joined by __ such as plant__friction__fv, "
+                "not a dotted key"
+            )
+        config = _replace_path(config, path, value, "")
+    return config
+
+
+def _replace_path(node: Any, path: list[str], value: Any, prefix: str) -> Any:
+    """``node`` (the section at dotted ``prefix``) with ``path`` set to ``value``."""
+    cls, head, rest = type(node), path[0], path[1:]
+    fields = {f.name: f for f in dataclasses.fields(node)}
+    if head not in fields:
+        raise unknown_key(head, cls, prefix)
+    dotted = f"{prefix}.{head}" if prefix else head
+    if rest:
+        child = getattr(node, head)
+        if not dataclasses.is_dataclass(child):
+            raise ConfigError(f"{dotted}.{'.'.join(rest)}: {dotted} is a value, not a table")
+        new = _replace_path(child, rest, value, dotted)
+    elif is_controller(cls) and head == "name" and value != node.name:
+        target = CONTROLLERS.get(value) if isinstance(value, str) else None
+        known = {f.name for f in dataclasses.fields(target.config)} if target else set()
+        kept = {k: v for k, v in config_to_dict(node).items() if k in known}
+        return build(ControllerConfig, {**kept, "name": value}, prefix)
+    else:
+        new = convert(value, field_types(cls)[head], dotted, fields[head].metadata)
+    return dataclasses.replace(node, **{head: new})
+
+
+def config_hash(config: RunConfig) -> str:
+    """Stable content hash of a config: SHA-256 (hex) of its canonical JSON.
+
+    Equal configs (``==``) hash alike — a list and a tuple, ``5`` and ``5.0``, a numpy
+    and a Python number give one hash — on every machine and Python version: keys
+    sorted, no whitespace, numbers as floats in their shortest round-trip form.
+    """
+    text = json.dumps(_canonical(config), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _canonical(value: Any) -> Any:
+    """``value`` as plain JSON data, every non-bool number a float."""
+    if dataclasses.is_dataclass(value):
+        return {f.name: _canonical(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, (tuple, list)):
+        return [_canonical(v) for v in value]
+    if isinstance(value, Mapping):
+        return {str(k): _canonical(v) for k, v in value.items()}
+    if hasattr(value, "tolist"):  # a numpy array or scalar
+        return _canonical(value.tolist())
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value)
+    return value

@@ -2,8 +2,8 @@
 
 Each module's ``fcc_pin`` imports — at the top or inside functions — are read with
 :mod:`ast` and checked against the stage rules: model → plant → loop ← controllers →
-experiments → report / viz, with the shared ``errors``, ``vectors`` and ``config`` below
-everything and the CLI and ``fcc_pin/__init__`` on top.
+experiments → report / viz, with the shared ``errors``, ``vectors`` and ``config`` (over
+its ``config_values``) below everything and the CLI and ``fcc_pin/__init__`` on top.
 """
 
 import ast
@@ -17,7 +17,8 @@ ALLOWED: dict[str, set[str]] = {
     "errors": set(),
     "vectors": {"errors"},
     "controllers": SHARED | {"controllers"},
-    "config": SHARED | {"config", "controllers"},
+    "config_values": SHARED | {"config_values", "controllers"},
+    "config": SHARED | {"config", "config_values", "controllers"},
     "model": SHARED | {"model"},
     "plant": SHARED | {"model", "plant"},
     "loop": SHARED | {"config", "model", "plant", "controllers", "loop"},

@@ -99,10 +99,10 @@ def test_malformed_override_and_file_are_clear(tmp_path):
 
 
 def test_replace_validates_like_the_loader():
-    c = replace(load_config(), **{"controller.eta": 5.0, "plant.integrator": "sticking"})
+    c = replace(load_config(), controller__eta=5.0, plant__integrator="sticking")
     assert c.controller.eta == 5.0 and c.plant.integrator == "sticking"
-    with pytest.raises(ConfigError):
-        replace(c, **{"sim.period": -1.0})
+    with pytest.raises(ConfigError, match=r"^sim.period = -1.0: expected a value > 0"):
+        replace(c, sim__period=-1.0)
 
 
 scalars = st.one_of(

@@ -21,7 +21,7 @@ from fcc_pin.experiments.studies import (
     convergence,
     run_studies,
 )
-from fcc_pin.experiments.studies.common import base_dict
+from fcc_pin.experiments.studies.common import study_base
 from fcc_pin.experiments.studies.convergence import (
     AGREE_TOL,
     COLUMNS,
@@ -64,7 +64,7 @@ def test_convergence_is_a_default_study() -> None:
 
 
 def test_plan_of_the_full_study_adds_the_base_substeps() -> None:
-    base = base_dict(load_config(None, ["plant.integrator=rk4", "sim.substeps=7"]), quick=False)
+    base = study_base(load_config(None, ["plant.integrator=rk4", "sim.substeps=7"]), quick=False)
     runner = Runner()
     plan = convergence.plan(runner, base, quick=False)
     assert plan["substeps"]["rk4"] == sorted([*SUBSTEPS, 7])
@@ -72,8 +72,8 @@ def test_plan_of_the_full_study_adds_the_base_substeps() -> None:
     per_group = sum(len(v) for v in plan["substeps"].values())
     assert len(runner.jobs) == len(plan["runs"]) == 2 * 2 * per_group
     longest = max(runner.jobs.values(), key=job_cost)
-    assert (longest["plant"]["integrator"], longest["sim"]["substeps"]) == ("rk4", 100)
-    assert longest["sim"]["duration"] == 20.0
+    assert (longest.plant.integrator, longest.sim.substeps) == ("rk4", 100)
+    assert longest.sim.duration == 20.0
 
 
 def test_quick_table_structure(study: Study, base: RunConfig) -> None:

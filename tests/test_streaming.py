@@ -14,7 +14,7 @@ import pytest
 import fcc_pin
 from fcc_pin import ConfigError, load_config, make_controller, simulate
 from fcc_pin.config import config_to_dict
-from fcc_pin.loop.simulation import initial_state, make_plant, resolve
+from fcc_pin.loop.simulation import initial_state, make_plant, resolve_run
 
 L = 1e-3
 REFERENCE = Path(__file__).parent / "data" / "simulate_reference.json"
@@ -68,8 +68,9 @@ def controller_keys(config) -> dict:  # noqa: ANN001
 
 def hand_loop(config, robot, *, give_acceleration: bool, clip: bool = False):  # noqa: ANN001, ANN201
     """A plain Python loop: our plant, the controller through step() only."""
-    config, trajectory = resolve(config, robot)
-    plant = make_plant(config, robot)
+    run = resolve_run(config, robot)
+    config, trajectory = run.result_config, run.trajectory
+    plant = make_plant(config, robot, run.friction)
     n, steps = robot.n_joints, config.n_steps
     q_des, dq_des, ddq_des = trajectory.evaluate(np.arange(steps) * L)
     plant.reset(*initial_state(config.initial, q_des[0], dq_des[0]))

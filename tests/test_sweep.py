@@ -142,9 +142,9 @@ def test_expand_crosses_grids_samples_and_seeds_first_key_slowest():
     assert len(points) == 3 * 2 * 2 * 3
     assert [p.values["controller.eta"] for p in points[:13]] == [1.0] * 12 + [2.0]
     assert [p.values["sim.seed"] for p in points[:4]] == [0, 1, 2, 0]
-    assert points[5].config["plant"]["integrator"] == "rk4"
-    assert points[6].config["plant"]["integrator"] == "sticking"
-    assert points[0].config["sim"]["seed"] == 0 and points[1].config["sim"]["seed"] == 1
+    assert points[5].config.plant.integrator == "rk4"
+    assert points[6].config.plant.integrator == "sticking"
+    assert points[0].config.sim.seed == 0 and points[1].config.sim.seed == 1
     fc = {p.values["plant.friction.fc"] for p in points}
     assert len(fc) == 2 and all(1.0 <= v < 100.0 for v in fc)
     assert [p.values for p in expand(spec, base)] == [p.values for p in points]
@@ -189,7 +189,7 @@ def test_batches_group_similar_runs_and_cover_every_point():
     configs = []
     for integrator in ("sticking", "rk4"):
         for eta in range(10):
-            configs.append(replace(base, **{"plant.integrator": integrator, "controller.eta": eta}))
+            configs.append(replace(base, plant__integrator=integrator, controller__eta=eta))
     datas = [run_config for run_config in map(engine._as_dict, configs)]
     batches = plan_batches(datas, workers=2, batch_size=4)
     assert sorted(i for b in batches for i in b) == list(range(20))
@@ -218,10 +218,10 @@ def test_any_failure_becomes_the_points_outcome_and_the_rest_finish(monkeypatch)
     calls = counting_simulate_batch(monkeypatch)
     base = load_config(None, BASE)
     configs = [
-        replace(base, **{"controller.eta": 100.0}),
-        replace(base, **{"controller.eta": 777.0}),  # an unexpected exception
+        replace(base, controller__eta=100.0),
+        replace(base, controller__eta=777.0),  # an unexpected exception
         {"controller": {"etaa": 1.0}},  # an invalid config dict
-        replace(base, **{"controller.eta": 1e9}),  # diverges
+        replace(base, controller__eta=1e9),  # diverges
         {**engine._as_dict(base), "robot": {"name": "ur55"}},  # a robot that does not load
     ]
     seen = []
@@ -248,7 +248,7 @@ def die_on_eta_777(datas):
 def test_a_dying_worker_fails_only_its_point():
     base = load_config(None, BASE)
     etas = (100.0, 200.0, 777.0, 300.0, 400.0)
-    datas = [engine._as_dict(replace(base, **{"controller.eta": e})) for e in etas]
+    datas = [engine._as_dict(replace(base, controller__eta=e)) for e in etas]
     sink = engine._Collector(len(datas), None, None)
     engine._run_local(datas, [[0, 1], [2, 3], [4]], 2, sink, task=die_on_eta_777)
     statuses = [o.status for o in sink.outcomes]
@@ -293,11 +293,8 @@ def test_2d_cli_sweep_matches_simulate_marks_divergence_and_draws_a_heat_map(tmp
     ]  # fmt: skip
     base = load_config(None, BASE)
     for row in rows:
-        config = replace(
-            base,
-            **{"controller.eta": float(row["controller.eta"]),
-               "plant.friction.fc": float(row["plant.friction.fc"])},
-        )  # fmt: skip
+        config = replace(base, controller__eta=float(row["controller.eta"]),
+                         plant__friction__fc=float(row["plant.friction.fc"]))  # fmt: skip
         if float(row["controller.eta"]) == 1e9:
             with pytest.raises(SimulationDivergedError) as info:
                 simulate(config)

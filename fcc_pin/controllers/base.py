@@ -48,7 +48,7 @@ NO_LOG = -1
 """Log row meaning "do not log this sample"."""
 
 
-@dataclass
+@dataclass(frozen=True)
 class ControllerConfig:
     """Base of every controller's typed parameter set.
 

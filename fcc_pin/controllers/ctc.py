@@ -40,7 +40,7 @@ from fcc_pin.errors import ConfigError
 from fcc_pin.vectors import Vector, gt0, per_joint
 
 
-@dataclass
+@dataclass(frozen=True)
 class CTCConfig(ControllerConfig):
     """Computed-torque parameters.
 

@@ -30,7 +30,7 @@ from fcc_pin.controllers.tde import TdeConfig, TdeGains, desired_error_dynamics,
 from fcc_pin.vectors import Vector, ge0, gt0, per_joint
 
 
-@dataclass
+@dataclass(frozen=True)
 class FCCConfig(TdeConfig):
     """FCC parameters (paper: M̄ = 0.15, k1 = 10, k2 = 70; the rest is our choice).
 

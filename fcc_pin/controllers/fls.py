@@ -34,7 +34,7 @@ from fcc_pin.controllers.tde import TdeConfig
 from fcc_pin.vectors import Vector, ge0, gt0, per_joint
 
 
-@dataclass
+@dataclass(frozen=True)
 class FLSConfig(TdeConfig):
     """TDE-FLS parameters: shared TDE gains, FCC's fuzzy sets and the rule-output slope.
 

@@ -33,7 +33,7 @@ from fcc_pin.controllers.tde import TdeConfig, TdeGains, desired_error_dynamics,
 from fcc_pin.vectors import Vector, ge0, per_joint
 
 
-@dataclass
+@dataclass(frozen=True)
 class IVFConfig(TdeConfig):
     """TDE-IVF parameters: the shared TDE gains plus the IVF gain Γ.
 

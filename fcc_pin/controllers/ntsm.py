@@ -51,7 +51,7 @@ from fcc_pin.errors import ConfigError
 from fcc_pin.vectors import Vector, gt0, per_joint
 
 
-@dataclass
+@dataclass(frozen=True)
 class NTSMConfig(ControllerConfig):
     """TDE-NTSM parameters.
 

@@ -12,7 +12,7 @@ from fcc_pin.controllers.base import Controller
 from fcc_pin.controllers.tde import TdeConfig, TdeGains, desired_error_dynamics, tde_estimate
 
 
-@dataclass
+@dataclass(frozen=True)
 class TDCConfig(TdeConfig):
     """TDC parameters: the shared TDE gains (K_D = k1 + k2, K_P = k1·k2)."""
 

@@ -19,7 +19,7 @@ from fcc_pin.errors import ConfigError
 from fcc_pin.vectors import Vector, gt0, per_joint
 
 
-@dataclass
+@dataclass(frozen=True)
 class TdeConfig(ControllerConfig):
     """Gains shared by the TDE controllers (the paper's values are the defaults).
 

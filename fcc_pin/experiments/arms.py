@@ -55,7 +55,7 @@ ERD_ARMS: dict[str, str] = {
 """Manipulator name → ``robot.tip`` ("" when defaults alone suffice)."""
 
 
-def arm_overrides(name: str) -> list[str]:
-    """The ``--set`` overrides that select manipulator ``name`` of :data:`ERD_ARMS`."""
+def arm_changes(name: str) -> dict[str, str]:
+    """The changes (:func:`fcc_pin.config.replace`) that select arm ``name`` of :data:`ERD_ARMS`."""
     tip = ERD_ARMS[name]
-    return [f"robot.name={name}", *([f"robot.tip={tip}"] if tip else [])]
+    return {"robot__name": name, **({"robot__tip": tip} if tip else {})}

@@ -22,7 +22,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fcc_pin.config import replace
 from fcc_pin.experiments.metrics import compute_metrics, improvement
 from fcc_pin.experiments.reproduce import SCENARIOS, default_base_config, scenario_config
 from fcc_pin.loop.simulation import simulate
@@ -63,15 +62,14 @@ def compare_engines(duration: float | None = None) -> list[EngineRow]:
     """
     base = default_base_config()
     if duration is not None:
-        base = replace(base, **{"sim.duration": duration})
+        base = base.with_(sim__duration=duration)
     metrics = {}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         for engine in ENGINES:
             for scenario in SCENARIOS:
                 for name in CONTROLLERS:
-                    config = replace(scenario_config(base, scenario, name),
-                                     **{"plant.engine": engine})  # fmt: skip
+                    config = scenario_config(base, scenario, name).with_(plant__engine=engine)
                     metrics[engine, scenario, name] = compute_metrics(simulate(config))
     rows = []
     for scenario in SCENARIOS:

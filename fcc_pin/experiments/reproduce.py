@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from fcc_pin.config import RunConfig, apply_overrides, config_from_dict, config_to_dict
+from fcc_pin.config import RunConfig, config_from_dict, config_to_dict, override_changes
 from fcc_pin.errors import ConfigError, FccPinError, OutputExistsError
 from fcc_pin.experiments.metrics import Metrics, compute_metrics, improvement
 from fcc_pin.loop.result import Result
@@ -35,6 +35,9 @@ VARIANTS: dict[str, tuple[str, tuple[str, ...]]] = {
     "fcc-tuned": ("fcc", ("controller.eta=10000", "controller.s_max=2.0")),
 }
 """Label → (controller, overrides) for runs that are not a controller's defaults.
+
+The overrides are written as ``--set`` strings, the form the report prints;
+:data:`VARIANT_CHANGES` holds them as typed changes.
 
 ``fcc-tuned`` is FCC tuned exactly like the baselines in
 ``benchmarks/tune_baselines.py`` (lowest mean RMS over joints and scenarios with
@@ -101,6 +104,12 @@ class Reproduction:
         }
 
 
+VARIANT_CHANGES: dict[str, dict[str, Any]] = {
+    label: override_changes(overrides) for label, (_, overrides) in VARIANTS.items()
+}
+"""Label → the typed changes (:func:`fcc_pin.config.replace`) of its overrides."""
+
+
 def default_base_config() -> RunConfig:
     """The paper's setup: 2-DOF arm, 2·sin(0.5πt) rad on both joints, 20 s, L = 1 ms."""
     return config_from_dict({})
@@ -117,19 +126,15 @@ def scenario_config(base: RunConfig, scenario: str, controller: str) -> RunConfi
     Raises:
         ConfigError: For an unknown scenario.
     """
-    controller, extra = VARIANTS.get(controller, (controller, ()))
+    extra = VARIANT_CHANGES.get(controller, {})
+    controller = VARIANTS[controller][0] if controller in VARIANTS else controller
     if scenario not in SCENARIOS:
         raise ConfigError(
             f"scenario {scenario!r}: expected one of {', '.join(map(repr, SCENARIOS))}"
         )
     level = SCENARIOS[scenario]
-    data = config_to_dict(base)
-    if data["controller"]["name"] != controller:
-        data = apply_overrides(data, [f"controller.name={controller}"])
-    data = apply_overrides(
-        data, [f"plant.friction.fv={level}", f"plant.friction.fc={level}", *extra]
-    )
-    return config_from_dict(data)
+    return base.with_(controller__name=controller, plant__friction__fv=level,
+                      plant__friction__fc=level, **extra)  # fmt: skip
 
 
 class _Pool(ProcessPoolExecutor):

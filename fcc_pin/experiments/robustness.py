@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from fcc_pin.config import RunConfig, apply_overrides, config_from_dict, config_to_dict
+from fcc_pin.config import RunConfig, config_to_dict, override_changes
 from fcc_pin.controllers import CONTROLLERS
 from fcc_pin.experiments.metrics import Metrics, compute_metrics, improvement
 from fcc_pin.experiments.reproduce import default_base_config, run_configs, scenario_config
@@ -60,7 +60,16 @@ CASES: dict[str, tuple[str, tuple[str, ...]]] = {
     "payload +2 kg at 10 s": ("point mass at the end effector, unknown to the controller",
                               ("plant.payload.mass=2", "plant.payload.time=10")),
 }  # fmt: skip
-"""Case name → (description, config overrides on top of the ``normal`` scenario)."""
+"""Case name → (description, config overrides on top of the ``normal`` scenario).
+
+The overrides are written as ``--set`` strings, the form ``robustness.json`` and the
+report show; :data:`CASE_CHANGES` holds them as typed changes.
+"""
+
+CASE_CHANGES: dict[str, dict[str, Any]] = {
+    case: override_changes(overrides) for case, (_, overrides) in CASES.items()
+}
+"""Case name → the typed changes (:func:`fcc_pin.config.replace`) of its overrides."""
 
 CONTROLLERS_STUDIED: tuple[str, ...] = ("tdc", "ntsm", "fcc")
 
@@ -108,8 +117,7 @@ class Robustness:
 
 def case_config(base: RunConfig, case: str, controller: str) -> RunConfig:
     """``base`` in the ``normal`` scenario with the case's overrides and ``controller``."""
-    config = scenario_config(base, "normal", controller)
-    return config_from_dict(apply_overrides(config_to_dict(config), CASES[case][1]))
+    return scenario_config(base, "normal", controller).with_(**CASE_CHANGES[case])
 
 
 def run_robustness(

@@ -19,7 +19,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from fcc_pin.config import RunConfig, replace
+from fcc_pin.config import RunConfig
 from fcc_pin.experiments.metrics import compute_metrics
 from fcc_pin.experiments.reproduce import Reproduction, scenario_config
 from fcc_pin.experiments.studies.convergence import DEFAULT_TOL
@@ -77,8 +77,7 @@ def plan(base: RunConfig) -> dict[tuple[str, str], RunConfig]:
     """The runs at twice the base sub-steps, keyed (scenario, controller)."""
     doubled = 2 * int(base.sim.substeps)
     return {
-        (scenario, name): replace(scenario_config(base, scenario, name),
-                                  **{"sim.substeps": doubled})  # fmt: skip
+        (scenario, name): scenario_config(base, scenario, name).with_(sim__substeps=doubled)
         for scenario in CHECK_SCENARIOS
         for name in CHECK_CONTROLLERS
     }

@@ -26,10 +26,11 @@ import math
 from collections.abc import Container, Mapping, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
-from fcc_pin.config import RunConfig, apply_overrides, config_from_dict, config_to_dict
+from fcc_pin.config import RunConfig
 from fcc_pin.experiments.reproduce import SCENARIOS, Reproduction, run_configs, scenario_config
 from fcc_pin.loop.result import Result
 from fcc_pin.loop.trajectory import make_trajectory
@@ -182,15 +183,15 @@ def _start_config(base: RunConfig, start: str, scenario: str, name: str) -> RunC
     if start == "reference":
         return config
     if start == "rest":
-        changes = ["initial.mode=rest"]
+        changes: dict[str, Any] = {"initial__mode": "rest"}
     elif start == "offset":
         robot = load_robot_from_config(base.robot)
         q0 = make_trajectory(base.trajectory, robot.n_joints, robot.home).evaluate(0.0)[0]
         q0 = np.asarray(q0, dtype=float).ravel() + OFFSET_RAD
-        changes = ["initial.mode=reference", f"initial.q=[{', '.join(f'{x:.17g}' for x in q0)}]"]
+        changes = {"initial__mode": "reference", "initial__q": q0.tolist()}
     else:
         raise ValueError(f"start {start!r}: expected one of {', '.join(STARTS)}")
-    return config_from_dict(apply_overrides(config_to_dict(config), changes))
+    return config.with_(**changes)
 
 
 def transient_configs(

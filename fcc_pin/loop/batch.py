@@ -25,14 +25,13 @@ controller (``ctc``) steps with the batch but its law is called run by run.
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
-from fcc_pin.config import RunConfig, config_to_dict
+from fcc_pin.config import RobotConfig, RunConfig
 from fcc_pin.controllers.base import OBS_ROWS
 from fcc_pin.errors import FccPinError, SimulationDivergedError
 from fcc_pin.loop import batch_kernels as bk
@@ -215,16 +214,15 @@ def simulate_batch(
         :func:`simulate` raises for it.
     """
     outcomes: list[Outcome | None] = [None] * len(configs)
-    robots: dict[str, Robot] = {}
+    robots: dict[RobotConfig, Robot] = {}
     groups: dict[tuple, list[tuple[int, PreparedRun]]] = {}
     alone: list[tuple[int, PreparedRun]] = []
     for i, config in enumerate(configs):
         try:
             if robot is None:
-                key = json.dumps(config_to_dict(config.robot), sort_keys=True)
-                if key not in robots:
-                    robots[key] = load_robot_from_config(config.robot)
-                run = prepare_run(config, robots[key])
+                if config.robot not in robots:  # a frozen section: equal sections, one robot
+                    robots[config.robot] = load_robot_from_config(config.robot)
+                run = prepare_run(config, robots[config.robot])
             else:
                 run = prepare_run(config, robot)
         except FccPinError as exc:

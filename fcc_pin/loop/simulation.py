@@ -9,6 +9,7 @@ non-finite or runaway state stops the run with :class:`SimulationDivergedError`.
 
 from __future__ import annotations
 
+import functools
 import time
 import warnings
 from dataclasses import dataclass
@@ -16,7 +17,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from fcc_pin.config import InitialConfig, RunConfig, replace
+from fcc_pin.config import InitialConfig, RunConfig
 from fcc_pin.controllers import Controller, make_controller
 from fcc_pin.controllers.base import U
 from fcc_pin.errors import ConfigError, FccPinWarning, SimulationDivergedError
@@ -25,12 +26,13 @@ from fcc_pin.loop.recorder import Recorder
 from fcc_pin.loop.reference import make_run_reference
 from fcc_pin.loop.result import Result, window_samples
 from fcc_pin.loop.sensing import Sensor
+from fcc_pin.loop.trajectory import Trajectory
 from fcc_pin.model.mbar import check_mbar, default_mbar
 from fcc_pin.model.robot import PAPER_ARM, Robot, load_robot_from_config
 from fcc_pin.plant.disturbance import disturbance_table, payload_change
 from fcc_pin.plant.friction import JointFriction
 from fcc_pin.plant.plant import Plant
-from fcc_pin.vectors import per_joint
+from fcc_pin.vectors import Vector, per_joint
 
 CHECK_EVERY = 64
 """Samples between two divergence checks."""
@@ -39,19 +41,43 @@ PAPER_MBAR = 0.15
 """The paper's M̄ (kg·m²), what ``controller.mbar = "auto"`` means on its arm."""
 
 
-def resolve(config: RunConfig, robot: Robot) -> tuple[RunConfig, object]:
-    """Fix everything that depends on the robot, so the result's config is explicit.
+@dataclass(frozen=True)
+class ResolvedRun:
+    """A config made explicit for its robot, each piece built once (see :func:`resolve_run`).
 
-    Builds the reference and checks it against the robot's position, velocity and
-    effort limits (:func:`fcc_pin.loop.reference.make_run_reference`; scaling it under
-    ``trajectory.limit_policy = "scale"``), writes the resolved reference back, resolves
-    ``controller.mbar = "auto"`` and warns when a given M̄ violates eq. 12.
+    Attributes:
+        config: The config as given.
+        robot: The robot.
+        friction: The plant's friction law, built from ``config.plant.friction``.
+        trajectory: The reference, within the robot's limits (possibly scaled).
+        mbar: The controller's M̄ (kg·m², scalar or per joint) with ``"auto"`` resolved;
+            ``None`` for a controller without one.
+        window: Samples of the metrics window.
+        log_every: Decimation of the kept time series (``sim.log_every`` resolved).
+    """
 
-    Returns:
-        The resolved config and the trajectory.
+    config: RunConfig
+    robot: Robot
+    friction: JointFriction
+    trajectory: Trajectory
+    mbar: Vector | None
+    window: int
+    log_every: int
 
-    Raises:
-        ConfigError: When the reference leaves the limits under ``"refuse"``.
+    @functools.cached_property
+    def result_config(self) -> RunConfig:
+        """The config a result records: the reference, M̄ and ``sim.log_every`` explicit."""
+        return _explicit(self.config, self.trajectory, self.mbar).with_(
+            sim__log_every=self.log_every
+        )
+
+
+def _resolve_reference(
+    config: RunConfig, robot: Robot
+) -> tuple[JointFriction, Trajectory, Vector | None]:
+    """The friction law, the reference within the limits and the resolved M̄ (or ``None``).
+
+    Warns when the reference was adjusted or a given M̄ violates eq. 12.
     """
     friction = JointFriction.from_config(
         config.plant.friction, robot.n_joints, robot.effort_limit, robot.velocity_limit
@@ -61,20 +87,66 @@ def resolve(config: RunConfig, robot: Robot) -> tuple[RunConfig, object]:
     )
     for message in messages:
         warnings.warn(f"reference adjusted to the robot's limits: {message}", FccPinWarning,
-                      stacklevel=3)  # fmt: skip
-    changes = {f"trajectory.{k}": v for k, v in trajectory.to_config().items()}
+                      stacklevel=4)  # fmt: skip
     mbar = getattr(config.controller, "mbar", None)
     if mbar == "auto":
         if robot.name == PAPER_ARM and config.robot.urdf is None:
-            changes["controller.mbar"] = PAPER_MBAR
+            mbar = PAPER_MBAR
         else:
-            auto = default_mbar(robot, trajectory, config.sim.duration)
-            changes["controller.mbar"] = auto.tolist()
+            mbar = default_mbar(robot, trajectory, config.sim.duration).tolist()
     elif mbar is not None:
         warning = check_mbar(robot, trajectory, mbar, config.sim.duration)
         if warning:
-            warnings.warn(warning, FccPinWarning, stacklevel=3)
-    return replace(config, **changes), trajectory
+            warnings.warn(warning, FccPinWarning, stacklevel=4)
+    return friction, trajectory, mbar
+
+
+def _explicit(config: RunConfig, trajectory: Trajectory, mbar: Vector | None) -> RunConfig:
+    """``config`` with the resolved reference and M̄ written in."""
+    changes = {f"trajectory__{k}": v for k, v in trajectory.to_config().items()}
+    if mbar is not None:
+        changes["controller__mbar"] = mbar
+    return config.with_(**changes)
+
+
+def resolve_run(config: RunConfig, robot: Robot) -> ResolvedRun:
+    """Fix everything of ``config`` that depends on the robot, so a result is explicit.
+
+    Builds the friction law and the reference and checks the reference against the
+    robot's position, velocity and effort limits
+    (:func:`fcc_pin.loop.reference.make_run_reference`; scaling it under
+    ``trajectory.limit_policy = "scale"``), resolves ``controller.mbar = "auto"`` and
+    warns when a given M̄ violates eq. 12, checks that the run's logs fit in memory and
+    resolves ``sim.log_every``.
+
+    Raises:
+        ConfigError: When the run is shorter than 3 periods, the reference leaves the
+            limits under ``"refuse"``, or the run would not fit in memory.
+    """
+    n, period, n_steps = robot.n_joints, config.sim.period, config.n_steps
+    if n_steps < 3:
+        raise ConfigError(
+            f"sim.duration = {config.sim.duration:g} s: expected at least 3 periods of "
+            f"sim.period = {period:g} s"
+        )
+    friction, trajectory, mbar = _resolve_reference(config, robot)
+    window = window_samples(n_steps, period, trajectory.period, config.metrics.window_periods)
+    check_run_memory(config, n, window)
+    return ResolvedRun(config, robot, friction, trajectory, mbar, window,
+                       resolve_log_every(config, n))  # fmt: skip
+
+
+def resolve(config: RunConfig, robot: Robot) -> tuple[RunConfig, Trajectory]:
+    """``config`` with the reference and M̄ made explicit for ``robot``, and the reference.
+
+    The part of :func:`resolve_run` that is a config (``sim.log_every`` left as given),
+    for analyses that start from the explicit config rather than run it.
+
+    Raises:
+        ConfigError: When the reference leaves the limits under ``"refuse"``.
+    """
+    _, trajectory, mbar = _resolve_reference(config, robot)
+    return _explicit(config, trajectory, mbar), trajectory
 
 
 @numba.njit(cache=True)
@@ -163,17 +235,20 @@ def check_block(
     )
 
 
-def make_plant(config: RunConfig, robot: Robot) -> Plant:
+def make_plant(config: RunConfig, robot: Robot, friction: JointFriction) -> Plant:
     """The plant of ``config.plant.engine`` for ``robot`` (Pinocchio or MuJoCo).
+
+    Args:
+        config: The run's config.
+        robot: The robot.
+        friction: The friction law built from ``config.plant.friction``
+            (:attr:`ResolvedRun.friction`).
 
     Raises:
         ConfigError: When the MuJoCo engine is asked for an option it does not model,
             or is not installed.
     """
     n, period = robot.n_joints, config.sim.period
-    friction = JointFriction.from_config(
-        config.plant.friction, n, robot.effort_limit, robot.velocity_limit
-    )
     if config.plant.engine == "mujoco":
         from fcc_pin.plant.mujoco_plant import MujocoPlant
 
@@ -194,14 +269,12 @@ def make_plant(config: RunConfig, robot: Robot) -> Plant:
     )
 
 
-@dataclass
+@dataclass(frozen=True)
 class PreparedRun:
     """Everything one run needs before its first sample (see :func:`prepare_run`).
 
     Attributes:
-        config: The resolved config (M̄, reference, ``sim.log_every``).
-        robot: The robot.
-        trajectory: The resolved reference.
+        resolved: The config made explicit for the robot (friction, reference, M̄).
         plant: The plant, reset to the initial state.
         controller: The controller, reset, logging the last chunk's samples.
         sensor: The sensor, started at the initial state.
@@ -210,15 +283,28 @@ class PreparedRun:
         saturated: Clipped samples per joint, counted by the loop.
     """
 
-    config: RunConfig
-    robot: Robot
-    trajectory: object
+    resolved: ResolvedRun
     plant: Plant
     controller: Controller
     sensor: Sensor
     recorder: Recorder
     limit: np.ndarray
     saturated: np.ndarray
+
+    @property
+    def config(self) -> RunConfig:
+        """The config as given."""
+        return self.resolved.config
+
+    @property
+    def robot(self) -> Robot:
+        """The robot."""
+        return self.resolved.robot
+
+    @property
+    def trajectory(self) -> Trajectory:
+        """The reference."""
+        return self.resolved.trajectory
 
     @property
     def n_steps(self) -> int:
@@ -236,31 +322,24 @@ def prepare_run(
             fit in memory.
     """
     robot = robot if robot is not None else load_robot_from_config(config.robot)
+    resolved = resolve_run(config, robot)
     n, period, n_steps = robot.n_joints, config.sim.period, config.n_steps
-    if n_steps < 3:
-        raise ConfigError(
-            f"sim.duration = {config.sim.duration:g} s: expected at least 3 periods of "
-            f"sim.period = {period:g} s"
-        )
-    config, trajectory = resolve(config, robot)
-    window = window_samples(n_steps, period, trajectory.period, config.metrics.window_periods)
-    check_run_memory(config, n, window)
-    log_every = resolve_log_every(config, n)
-    config = replace(config, **{"sim.log_every": log_every})
-    plant = make_plant(config, robot)
+    plant = make_plant(config, robot, resolved.friction)
     _warn_explicit_integrator(config, plant)
-    q_des0, dq_des0, _ = trajectory.evaluate(np.zeros(1))
+    q_des0, dq_des0, _ = resolved.trajectory.evaluate(np.zeros(1))
     q0, dq0 = initial_state(config.initial, q_des0[0], dq_des0[0])
     plant.reset(q0, dq0)
     if controller is None:  # model-based baselines get a copy; model-free ones ignore it
-        controller = make_controller(config.controller, n, period, model=robot.model.copy())
+        controller = make_controller(resolved.result_config.controller, n, period,
+                                     model=robot.model.copy())  # fmt: skip
     controller.reset()
     controller.enable_log(min(CHUNK, n_steps))
     sensor = Sensor(config.sensing, n, period, n_steps, config.sim.seed)
     sensor.start(q0, dq0)
-    recorder = Recorder(n_steps, n, CHUNK, log_every, window, controller.trace_names)
+    recorder = Recorder(n_steps, n, CHUNK, resolved.log_every, resolved.window,
+                        controller.trace_names)  # fmt: skip
     limit = np.ascontiguousarray(robot.effort_limit, dtype=float)
-    return PreparedRun(config, robot, trajectory, plant, controller, sensor, recorder, limit,
+    return PreparedRun(resolved, plant, controller, sensor, recorder, limit,
                        np.zeros(n, dtype=np.int64))  # fmt: skip
 
 
@@ -268,7 +347,7 @@ def finish_run(run: PreparedRun, wall_time: float) -> Result:
     """The :class:`Result` of a run whose loop has finished."""
     kept, robot, controller = run.recorder.kept, run.robot, run.controller
     return Result(
-        config=run.config,
+        config=run.resolved.result_config,
         robot_name=robot.name,
         joint_names=robot.joint_names,
         t=kept["t"],
@@ -283,7 +362,7 @@ def finish_run(run: PreparedRun, wall_time: float) -> Result:
         controller_state=controller.state(),
         saturation_count=run.saturated,
         wall_time=wall_time,
-        log_every=run.config.sim.log_every,
+        log_every=run.resolved.log_every,
         tail=run.recorder.tail_series(),
     )
 

@@ -16,13 +16,12 @@ and predicts TDC's L, M̄ and delay boundaries from the linearised loop
 
 from __future__ import annotations
 
-import copy
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from fcc_pin.config import RunConfig, config_from_dict, config_to_dict
+from fcc_pin.config import RunConfig, config_to_dict
 from fcc_pin.errors import ConfigError
 from fcc_pin.experiments.stability.bisection import Boundary, Search, run_searches
 from fcc_pin.experiments.stability.linear import loop_model
@@ -121,17 +120,17 @@ def settings_from(
 
 @dataclass
 class Setup:
-    """The resolved nominal point: robot, reference, nominal config dicts per controller."""
+    """The resolved nominal point: robot, reference, nominal config per controller."""
 
     robot: Any
     trajectory: Any
     resolved: RunConfig
-    bases: dict[str, dict[str, Any]]
+    bases: dict[str, RunConfig]
     nominal: dict[str, Any]
 
 
 def prepare(base: RunConfig, settings: StabilitySettings) -> Setup:
-    """Load the robot, resolve M̄ and the reference, build TDC's and FCC's nominal dicts.
+    """Load the robot, resolve M̄ and the reference, build TDC's and FCC's nominal configs.
 
     Raises:
         ConfigError: When the controller is not TDC or FCC, or the config is invalid.
@@ -145,32 +144,31 @@ def prepare(base: RunConfig, settings: StabilitySettings) -> Setup:
     robot = load_robot_from_config(base.robot)
     resolved, trajectory = resolve(base, robot)
     n = robot.n_joints
-    data = config_to_dict(resolved)
-    ctrl = data["controller"]
+    ctrl = config_to_dict(resolved.controller)
     mbar = per_joint(ctrl["mbar"], n, "controller.mbar").tolist()
     gains = {"mbar": mbar, "k1": ctrl["k1"], "k2": ctrl["k2"]}
-    data["sim"]["duration"] = float(settings.duration)
-    data["metrics"]["window_periods"] = 0.5 * settings.duration / float(trajectory.period)
-    tdc = copy.deepcopy(data)
-    tdc["controller"] = {"name": "tdc", **gains}
-    fcc = copy.deepcopy(data)
-    fcc["controller"] = {**ctrl, **gains} if name == "fcc" else {"name": "fcc", **gains}
-    fcc_cfg = fcc["controller"]
-    period, substeps = float(data["sim"]["period"]), int(data["sim"]["substeps"])
+    common = resolved.with_(
+        sim__duration=float(settings.duration),
+        metrics__window_periods=0.5 * settings.duration / float(trajectory.period),
+    )
+    tdc = common.with_(controller={"name": "tdc", **gains})
+    fcc = common.with_(controller={**ctrl, **gains} if name == "fcc" else {"name": "fcc", **gains})
+    fcc_cfg = config_to_dict(fcc.controller)
+    period, substeps = float(common.sim.period), int(common.sim.substeps)
     nominal = {
         "robot": robot.name,
         "joints": list(robot.joint_names),
         "period": period,
         "substeps": substeps,
         "step": period / substeps,
-        "delay": int(data["sensing"]["delay"]),
+        "delay": int(common.sensing.delay),
         "mbar": mbar,
         "k1": ctrl["k1"],
         "k2": ctrl["k2"],
-        "eta": fcc_cfg.get("eta", 2000.0),
-        "s_max": fcc_cfg.get("s_max", 0.2),
-        "integrator": data["plant"]["integrator"],
-        "sensing_acceleration": data["sensing"]["acceleration"],
+        "eta": fcc_cfg["eta"],
+        "s_max": fcc_cfg["s_max"],
+        "integrator": common.plant.integrator,
+        "sensing_acceleration": common.sensing.acceleration,
     }
     return Setup(robot, trajectory, resolved, {"tdc": tdc, "fcc": fcc}, nominal)
 
@@ -250,7 +248,7 @@ class StabilityReport:
 
 def predictions(setup: Setup) -> tuple[dict[str, dict[str, Boundary]], dict[str, float | None]]:
     """TDC's predicted boundaries (frozen and, for a periodic reference, periodic)."""
-    model = loop_model(config_from_dict(setup.bases["tdc"]), setup.robot.n_joints)
+    model = loop_model(setup.bases["tdc"], setup.robot.n_joints)
     predictor = Predictor(setup.robot, setup.trajectory, model)
     predicted = {"frozen": predictor.boundaries("frozen")}
     radius: dict[str, float | None] = {"frozen": predictor.frozen(), "periodic": None}

@@ -26,8 +26,6 @@ integrates the same continuous plant equally accurately and only the sampling ch
 from __future__ import annotations
 
 import contextlib
-import copy
-import json
 import os
 import warnings
 from collections.abc import Callable, Iterator, Mapping
@@ -37,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from fcc_pin.config import config_from_dict
+from fcc_pin.config import RunConfig, config_hash
 from fcc_pin.errors import ConfigError, FccPinWarning
 from fcc_pin.experiments.reproduce import process_pool
 from fcc_pin.experiments.stability.bisection import Search
@@ -45,7 +43,7 @@ from fcc_pin.experiments.studies.common import CHATTER_LIMIT
 from fcc_pin.experiments.sweep.engine import run_points
 from fcc_pin.experiments.sweep.outcome import RunOutcome
 
-__all__ = ["CHATTER_LIMIT", "Evaluator", "Point", "classify", "point_dict", "torque_rate"]
+__all__ = ["CHATTER_LIMIT", "Evaluator", "Point", "classify", "point_config", "torque_rate"]
 
 
 @dataclass(frozen=True)
@@ -69,30 +67,35 @@ class Point:
     s_max: float | None = None
 
 
-def point_dict(bases: Mapping[str, dict[str, Any]], point: Point, fixed_step: bool) -> dict:
-    """The config dict of ``point`` from the controllers' nominal config dicts.
+def point_config(bases: Mapping[str, RunConfig], point: Point, fixed_step: bool) -> RunConfig:
+    """The config of ``point`` from the controllers' nominal configs.
 
     Args:
-        bases: ``"tdc"``/``"fcc"`` → the nominal config dict (resolved M̄ and reference).
+        bases: ``"tdc"``/``"fcc"`` → the nominal config (resolved M̄, as a per-joint
+            vector, and reference).
         point: The candidate.
         fixed_step: Keep h = L/substeps when L changes (else keep ``substeps``).
+
+    Raises:
+        ConfigError: For a candidate value no config accepts.
     """
-    data = copy.deepcopy(bases[point.controller])
-    sim, ctrl = data["sim"], data["controller"]
+    base = bases[point.controller]
+    changes: dict[str, Any] = {}
     if point.period is not None:
         if fixed_step:
-            h = float(sim["period"]) / int(sim["substeps"])
-            sim["substeps"] = max(1, int(round(point.period / h)))
-        sim["period"] = float(point.period)
+            h = float(base.sim.period) / int(base.sim.substeps)
+            changes["sim__substeps"] = max(1, int(round(point.period / h)))
+        changes["sim__period"] = float(point.period)
     if point.delay is not None:
-        data["sensing"]["delay"] = int(point.delay)
+        changes["sensing__delay"] = int(point.delay)
     if point.mbar_scale is not None:
-        ctrl["mbar"] = [float(point.mbar_scale) * float(v) for v in ctrl["mbar"]]
+        mbar = base.controller.mbar  # type: ignore[attr-defined]
+        changes["controller__mbar"] = [float(point.mbar_scale) * float(v) for v in mbar]
     if point.eta is not None:
-        ctrl["eta"] = float(point.eta)
+        changes["controller__eta"] = float(point.eta)
     if point.s_max is not None:
-        ctrl["s_max"] = float(point.s_max)
-    return data
+        changes["controller__s_max"] = float(point.s_max)
+    return base.with_(**changes)
 
 
 def torque_rate(outcome: RunOutcome, period: float) -> np.ndarray | None:
@@ -136,20 +139,20 @@ class Evaluator:
     """Runs candidate points on the sweep engine and classifies them, with a cache.
 
     Args:
-        bases: ``"tdc"``/``"fcc"`` → nominal config dict.
-        fixed_step: See :func:`point_dict`.
+        bases: ``"tdc"``/``"fcc"`` → nominal config.
+        fixed_step: See :func:`point_config`.
         workers: Worker processes of :func:`~fcc_pin.experiments.sweep.engine.run_points`.
         progress: Called with one-line messages.
     """
 
     def __init__(
         self,
-        bases: Mapping[str, dict[str, Any]],
+        bases: Mapping[str, RunConfig],
         fixed_step: bool = True,
         workers: int | None = None,
         progress: Callable[[str], None] | None = None,
     ) -> None:
-        self.bases = {k: copy.deepcopy(v) for k, v in bases.items()}
+        self.bases = dict(bases)
         self.fixed_step = fixed_step
         self.workers = workers
         self.progress = progress
@@ -160,22 +163,15 @@ class Evaluator:
         self.simulated_seconds = 0.0
         self.loop_seconds = 0.0
         self._pool: Executor | None = None  # one pool for every round (start-up ~1.5 s/worker)
-        for data in self.bases.values():
-            config_from_dict(data)  # raises ConfigError on a bad nominal config
 
-    def _key(self, data: dict[str, Any]) -> str:
-        return json.dumps(data, sort_keys=True)
-
-    def _run(self, datas: list[dict[str, Any]]) -> None:
-        todo: dict[str, dict[str, Any]] = {}
-        for d in datas:
-            key = self._key(d)
+    def _run(self, configs: list[RunConfig]) -> None:
+        todo: dict[str, RunConfig] = {}
+        for config in configs:
+            key = config_hash(config)
             if key not in self.outcomes:
-                todo[key] = d
+                todo[key] = config
         if not todo:
             return
-        for data in todo.values():
-            config_from_dict(data)  # a bad candidate is the caller's error: fail early
         with quiet_runs():
             if self._pool is None and self.workers != 1:
                 self._pool = process_pool(self.workers)
@@ -183,10 +179,10 @@ class Evaluator:
                 outcomes = run_points(list(todo.values()), workers=1)
             else:
                 outcomes = run_points(list(todo.values()), executor=self._pool)
-        for (key, data), outcome in zip(todo.items(), outcomes, strict=True):
-            self.outcomes[key] = (outcome, float(data["sim"]["period"]))
+        for (key, config), outcome in zip(todo.items(), outcomes, strict=True):
+            self.outcomes[key] = (outcome, float(config.sim.period))
             self.runs += 1
-            self.simulated_seconds += float(data["sim"]["duration"])
+            self.simulated_seconds += float(config.sim.duration)
             self.loop_seconds += float(outcome.wall_time)
 
     def close(self) -> None:
@@ -195,12 +191,12 @@ class Evaluator:
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
 
-    def _ensure_reference(self, extra: list[dict[str, Any]]) -> None:
+    def _ensure_reference(self, extra: list[RunConfig]) -> None:
         if self.reference_rate is not None or not self.chatter_test:
             return
         reference = self.bases["tdc"]
         self._run([reference, *extra])
-        outcome, period = self.outcomes[self._key(reference)]
+        outcome, period = self.outcomes[config_hash(reference)]
         ok, _ = classify(outcome, period, None)
         if ok:
             self.reference_rate = torque_rate(outcome, period)
@@ -209,12 +205,12 @@ class Evaluator:
 
     def verdicts(self, points: list[Point]) -> list[tuple[bool, str]]:
         """(stable, reason) of each point, running what is not cached in one batch."""
-        datas = [point_dict(self.bases, p, self.fixed_step) for p in points]
-        self._ensure_reference(datas)
-        self._run(datas)
+        configs = [point_config(self.bases, p, self.fixed_step) for p in points]
+        self._ensure_reference(configs)
+        self._run(configs)
         out = []
-        for data in datas:
-            outcome, period = self.outcomes[self._key(data)]
+        for config in configs:
+            outcome, period = self.outcomes[config_hash(config)]
             out.append(classify(outcome, period, self.reference_rate))
         return out
 

@@ -45,7 +45,7 @@ from fcc_pin.experiments.studies.common import (
     CHATTER_LIMIT,
     PAPER_IMPROVEMENT,
     SCENARIO_LEVELS,
-    base_dict,
+    study_base,
 )
 from fcc_pin.experiments.studies.eta import (
     ETA_GRID,
@@ -78,7 +78,7 @@ STUDY_KEYS: tuple[str, ...] = ("eta", "integrator", "convergence", "acceleration
 """The studies :func:`run_studies` runs by default, in report order."""
 
 
-def _plan(runner: Runner, base: dict[str, Any], key: str, quick: bool) -> dict[str, Any]:
+def _plan(runner: Runner, base: RunConfig, key: str, quick: bool) -> dict[str, Any]:
     """Register the runs of study ``key``; returns its plan."""
     if key == "eta":
         return eta.plan(runner, base, quick)
@@ -138,7 +138,7 @@ def run_studies(
             f"unknown studies {sorted(unknown)}: expected some of {', '.join(STUDY_KEYS)}"
         )
     keys = [k for k in STUDY_KEYS if k in wanted]
-    base = base_dict(base_config, quick)
+    base = study_base(base_config, quick)
     runner = Runner()
     plans = {key: _plan(runner, base, key, quick) for key in keys}
     started = time.perf_counter()

@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from typing import Any
 
-from fcc_pin.config import RunConfig, apply_overrides, config_from_dict, config_to_dict
+from fcc_pin.config import RunConfig
 from fcc_pin.experiments.studies.runner import RunOutcome
 
 __all__ = [
@@ -14,11 +13,11 @@ __all__ = [
     "N_JOINTS",
     "PAPER_IMPROVEMENT",
     "SCENARIO_LEVELS",
-    "base_dict",
     "fcc_base",
     "fmt",
     "run_status",
-    "scenario_data",
+    "scenario_variant",
+    "study_base",
     "stable",
     "yes",
 ]
@@ -40,48 +39,41 @@ N_JOINTS = 2
 """Joints of the paper's arm (every study table has one column per joint)."""
 
 
-def scenario_data(
-    base: dict[str, Any], scenario: str, controller: str, changes: Sequence[str] = ()
-) -> dict[str, Any]:
-    """The validated config dict of ``base`` in a friction scenario with a controller.
+def scenario_variant(
+    base: RunConfig, scenario: str, controller: str, **changes: Any
+) -> RunConfig:
+    """``base`` in a friction scenario with a controller, plus further changes.
 
     Args:
-        base: A config dict (see :func:`base_dict`).
+        base: The studies' base (see :func:`study_base`).
         scenario: A key of :data:`SCENARIO_LEVELS`; sets Fv = Fc.
-        controller: Controller name; switching controller expands its defaults.
-        changes: Further ``section.key=value`` overrides, applied last.
+        controller: Controller name; switching controller takes its defaults for the
+            keys the base's controller does not share.
+        **changes: Further typed changes (:func:`fcc_pin.config.replace`), applied last.
 
     Returns:
-        The normalised config dict (equal settings give equal dicts, so the runner can
+        The config (equal settings give equal configs and hashes, so the runner can
         deduplicate them).
     """
     level = SCENARIO_LEVELS[scenario]
-    data = base
-    if data["controller"]["name"] != controller:
-        data = apply_overrides(data, [f"controller.name={controller}"])
-    data = apply_overrides(
-        data, [f"plant.friction.fv={level}", f"plant.friction.fc={level}", *changes]
-    )
-    return config_to_dict(config_from_dict(data))  # validated and normalised
+    return base.with_(controller__name=controller, plant__friction__fv=level,
+                      plant__friction__fc=level, **changes)  # fmt: skip
 
 
-def base_dict(base: RunConfig, quick: bool) -> dict[str, Any]:
-    """The config dict every study varies; ``quick`` shortens runs to 4 s.
+def study_base(base: RunConfig, quick: bool) -> RunConfig:
+    """The config every study varies; ``quick`` shortens runs to 4 s.
 
     In quick mode the metrics use the last half reference period (2 s) of the 4-s run.
     """
-    data = config_to_dict(base)
     if quick:
-        data = apply_overrides(data, ["sim.duration=4", "metrics.window_periods=0.5"])
+        return base.with_(sim__duration=4.0, metrics__window_periods=0.5)
     # studies compare TDC and FCC; FCC's own parameters come from the base when it is FCC
-    return data
+    return base
 
 
-def fcc_base(base: dict[str, Any]) -> dict[str, Any]:
+def fcc_base(base: RunConfig) -> RunConfig:
     """``base`` with the FCC controller (its own section kept when it already is FCC)."""
-    if base["controller"]["name"] == "fcc":
-        return base
-    return apply_overrides(base, ["controller.name=fcc"])
+    return base.with_(controller__name="fcc")
 
 
 def fmt(x: float | None, spec: str = ".3g") -> str:

@@ -27,11 +27,12 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from fcc_pin.config import RunConfig
 from fcc_pin.experiments.studies.common import (
     N_JOINTS,
     fcc_base,
     run_status,
-    scenario_data,
+    scenario_variant,
     yes,
 )
 from fcc_pin.experiments.studies.runner import Runner, RunOutcome
@@ -99,12 +100,12 @@ Group = tuple[str, str]
 """(controller, scenario)."""
 
 
-def plan(runner: Runner, base: dict[str, Any], quick: bool) -> dict[str, Any]:
+def plan(runner: Runner, base: RunConfig, quick: bool) -> dict[str, Any]:
     """Register the convergence study's runs with ``runner``.
 
     Args:
         runner: Collects the runs.
-        base: The base config dict (already shortened in quick mode).
+        base: The base config (already shortened in quick mode).
         quick: TDC only, ``normal`` only, :data:`SUBSTEPS_QUICK`.
 
     Returns:
@@ -113,8 +114,8 @@ def plan(runner: Runner, base: dict[str, Any], quick: bool) -> dict[str, Any]:
     controllers = CONTROLLERS[:1] if quick else CONTROLLERS
     scenarios = SCENARIOS[:1] if quick else SCENARIOS
     grid = SUBSTEPS_QUICK if quick else SUBSTEPS
-    base_integrator = str(base["plant"]["integrator"])
-    base_substeps = int(base["sim"]["substeps"])
+    base_integrator = str(base.plant.integrator)
+    base_substeps = int(base.sim.substeps)
     substeps = {
         i: sorted({*grid, base_substeps} if i == base_integrator else set(grid))
         for i in INTEGRATORS
@@ -126,16 +127,18 @@ def plan(runner: Runner, base: dict[str, Any], quick: bool) -> dict[str, Any]:
         for scenario in scenarios:
             for integrator in INTEGRATORS:
                 for n in substeps[integrator]:
-                    change = [f"plant.integrator={integrator}", f"sim.substeps={n}"]
-                    data = scenario_data(source, scenario, controller, change)
+                    config = scenario_variant(
+                        source, scenario, controller, plant__integrator=integrator,
+                        sim__substeps=n,
+                    )  # fmt: skip
                     label = f"convergence {controller} {scenario} {integrator} n={n}"
-                    runs[(controller, scenario, integrator, n)] = runner.add(data, label)
+                    runs[(controller, scenario, integrator, n)] = runner.add(config, label)
     return {
         "controllers": list(controllers),
         "scenarios": list(scenarios),
         "integrators": list(INTEGRATORS),
         "substeps": substeps,
-        "period": float(base["sim"]["period"]),
+        "period": float(base.sim.period),
         "base": (base_integrator, base_substeps),
         "runs": runs,
     }

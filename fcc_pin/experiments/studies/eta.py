@@ -14,13 +14,14 @@ from typing import Any
 
 import numpy as np
 
+from fcc_pin.config import RunConfig
 from fcc_pin.experiments.metrics import improvement
 from fcc_pin.experiments.studies.common import (
     CHATTER_LIMIT,
     fcc_base,
     fmt,
     run_status,
-    scenario_data,
+    scenario_variant,
     stable,
     yes,
 )
@@ -60,20 +61,20 @@ COLUMNS = [
 ]
 
 
-def plan(runner: Runner, base: dict[str, Any], quick: bool) -> dict[str, Any]:
+def plan(runner: Runner, base: RunConfig, quick: bool) -> dict[str, Any]:
     """Register the η study's runs with ``runner``.
 
     Args:
         runner: Collects the runs.
-        base: The base config dict.
+        base: The base config.
         quick: Use the coarse grids.
 
     Returns:
         The plan :func:`build` reads: grids, defaults and job keys.
     """
     fcc = fcc_base(base)
-    default_eta = fcc["controller"]["eta"]
-    default_span = fcc["controller"]["s_max"]
+    default_eta = fcc.controller.eta  # type: ignore[attr-defined]
+    default_span = fcc.controller.s_max  # type: ignore[attr-defined]
     grid = set(ETA_GRID_QUICK if quick else ETA_GRID)
     if isinstance(default_eta, (int, float)):
         grid.add(float(default_eta))
@@ -91,22 +92,18 @@ def plan(runner: Runner, base: dict[str, Any], quick: bool) -> dict[str, Any]:
         "fcc": {},
     }
     # with η = 0 and θ(0) = 0 FCC is TDC whatever the sets: run that point once
-    shared_zero = fcc["controller"].get("theta0", 0.0) in (0, 0.0)
+    shared_zero = getattr(fcc.controller, "theta0", 0.0) in (0, 0.0)
     for scenario in ETA_SCENARIOS:
         result["tdc"][scenario] = runner.add(
-            scenario_data(base, scenario, "tdc"), f"eta {scenario} tdc"
+            scenario_variant(base, scenario, "tdc"), f"eta {scenario} tdc"
         )
         for span in spans:
             for eta in etas:
                 run_span = spans[0] if (eta == 0 and shared_zero) else span
-                data = scenario_data(
-                    fcc,
-                    scenario,
-                    "fcc",
-                    [f"controller.eta={eta!r}", f"controller.s_max={run_span!r}"],
-                )
+                config = scenario_variant(fcc, scenario, "fcc", controller__eta=eta,
+                                          controller__s_max=run_span)  # fmt: skip
                 result["fcc"][(scenario, span, eta)] = runner.add(
-                    data, f"eta {scenario} s_max={span:g} eta={eta:g}"
+                    config, f"eta {scenario} s_max={span:g} eta={eta:g}"
                 )
     return result
 

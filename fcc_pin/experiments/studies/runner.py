@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable, Mapping
 from concurrent.futures import Executor, Future
 from typing import Any
 
+from fcc_pin.config import RunConfig, config_hash, config_to_dict
 from fcc_pin.experiments.sweep.outcome import RunOutcome  # re-exported for the studies
 
 __all__ = ["InlineExecutor", "RunOutcome", "Runner", "job_cost"]
@@ -27,13 +27,14 @@ class InlineExecutor(Executor):
         return future
 
 
-def job_cost(data: Mapping[str, Any]) -> float:
+def job_cost(config: RunConfig | Mapping[str, Any]) -> float:
     """Relative cost of a job (the sweep engine's ``run_cost``, rescaled).
 
     A 20-s semi-implicit-Euler run at 10 sub-steps costs 20.
     """
     from fcc_pin.experiments.sweep.engine import PERIOD_OVERHEAD, run_cost
 
+    data = config_to_dict(config) if isinstance(config, RunConfig) else config
     return run_cost(data) * 1e-3 / (PERIOD_OVERHEAD + 10.0)
 
 
@@ -41,21 +42,21 @@ class Runner:
     """Collects configurations, deduplicates them and runs them on one executor.
 
     Attributes:
-        jobs: Job key (the sorted JSON of the config dict) → config dict.
+        jobs: Job key (:func:`~fcc_pin.config.config_hash` of the config) → config.
         labels: Job key → the label of the first study that asked for it.
         outcomes: Job key → outcome, filled by :meth:`run`.
     """
 
     def __init__(self) -> None:
-        self.jobs: dict[str, dict[str, Any]] = {}
+        self.jobs: dict[str, RunConfig] = {}
         self.labels: dict[str, str] = {}
         self.outcomes: dict[str, RunOutcome] = {}
 
-    def add(self, data: dict[str, Any], label: str) -> str:
-        """Register a configuration (once per distinct dict) and return its job key."""
-        key = json.dumps(data, sort_keys=True)
+    def add(self, config: RunConfig, label: str) -> str:
+        """Register a configuration (once per distinct config) and return its job key."""
+        key = config_hash(config)
         if key not in self.jobs:
-            self.jobs[key] = data
+            self.jobs[key] = config
             self.labels[key] = label
         return key
 

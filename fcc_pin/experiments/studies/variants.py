@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from fcc_pin.config import RunConfig
 from fcc_pin.experiments.metrics import improvement
 from fcc_pin.experiments.studies.common import (
     N_JOINTS,
@@ -22,7 +23,7 @@ from fcc_pin.experiments.studies.common import (
     SCENARIO_LEVELS,
     fcc_base,
     run_status,
-    scenario_data,
+    scenario_variant,
     stable,
     yes,
 )
@@ -37,7 +38,8 @@ class Variant:
     """A setting the paper leaves open and the values a study tries.
 
     Attributes:
-        config_key: ``section.key`` of the setting.
+        config_key: Key path of the setting, ``section__key`` as :func:`fcc_pin.config.replace`
+            takes it.
         title: Heading for the report.
         values: The values tried.
         question: What the paper leaves open and why it matters.
@@ -53,7 +55,7 @@ class Variant:
 
 VARIANTS: dict[str, Variant] = {
     "integrator": Variant(
-        "plant.integrator",
+        "plant__integrator",
         "Integrator of the plant",
         ("semi-implicit-euler", "rk4", "sticking"),
         "The paper does not say how it integrates the plant. Coulomb friction makes the "
@@ -63,7 +65,7 @@ VARIANTS: dict[str, Variant] = {
         "integrator",
     ),
     "acceleration": Variant(
-        "sensing.acceleration",
+        "sensing__acceleration",
         "Source of TDE's acceleration θ̈(t − L)",
         ("ideal", "end-of-period", "finite-difference"),
         "TDE needs the last period's acceleration. A simulation can hand the controller "
@@ -77,7 +79,7 @@ VARIANTS: dict[str, Variant] = {
         "acceleration source",
     ),
     "initial": Variant(
-        "initial.mode",
+        "initial__mode",
         "Initial state of the arm",
         ("reference", "rest"),
         "The paper does not give θ(0) or θ̇(0). `reference` starts on the trajectory "
@@ -106,12 +108,12 @@ Grid = Mapping[str, Mapping[str, Sequence[float]]]
 """value → scenario → one number per joint."""
 
 
-def plan(runner: Runner, base: dict[str, Any], key: str) -> dict[str, Any]:
+def plan(runner: Runner, base: RunConfig, key: str) -> dict[str, Any]:
     """Register the runs of variant study ``key`` (a key of :data:`VARIANTS`)."""
     variant = VARIANTS[key]
     fcc = fcc_base(base)
-    section, name = variant.config_key.split(".")
-    default = base[section][name]
+    section, name = variant.config_key.split("__")
+    default = getattr(getattr(base, section), name)
     result: dict[str, Any] = {
         "key": key,
         "values": list(variant.values),
@@ -119,13 +121,13 @@ def plan(runner: Runner, base: dict[str, Any], key: str) -> dict[str, Any]:
         "runs": {},
     }
     for value in variant.values:
-        change = [f"{variant.config_key}={value}"]
+        change = {variant.config_key: value}
         for scenario in SCENARIO_LEVELS:
             result["runs"][(value, scenario, "tdc")] = runner.add(
-                scenario_data(base, scenario, "tdc", change), f"{key} {value} {scenario} tdc"
+                scenario_variant(base, scenario, "tdc", **change), f"{key} {value} {scenario} tdc"
             )
             result["runs"][(value, scenario, "fcc")] = runner.add(
-                scenario_data(fcc, scenario, "fcc", change), f"{key} {value} {scenario} fcc"
+                scenario_variant(fcc, scenario, "fcc", **change), f"{key} {value} {scenario} fcc"
             )
     return result
 

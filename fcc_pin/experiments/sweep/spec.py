@@ -11,14 +11,16 @@ A :class:`SweepSpec` is what the ``sweep`` command's options say:
   samples are crossed with the grid.
 - ``--seeds N``: every point is replicated with ``sim.seed`` = 0, …, N − 1.
 
-:func:`expand` turns a spec and a base config into the sweep's points.
+:func:`expand` turns a spec and a base config into the sweep's points. The options'
+dotted keys are the command line's; each is read once into a typed change
+(:func:`change_key`: ``plant.friction.fc`` → ``plant__friction__fc``) and the points are
+built with :func:`fcc_pin.config.replace`.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import itertools
-import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -28,9 +30,9 @@ import numpy as np
 
 from fcc_pin.config import (
     RunConfig,
-    apply_overrides,
     config_from_dict,
     config_to_dict,
+    merge_changes,
     parse_override,
 )
 from fcc_pin.errors import ConfigError
@@ -42,6 +44,7 @@ __all__ = [
     "SampleRange",
     "SweepSpec",
     "build_spec",
+    "change_key",
     "expand",
     "key_unit",
     "parse_grid",
@@ -134,12 +137,14 @@ class Point:
     Attributes:
         index: Position in the sweep (0-based).
         values: Swept key → value, plus ``sim.seed`` with ``--seeds``.
-        config: The point's config dict (base config with ``values`` applied).
+        config: The base config with ``values`` applied; for a combination that no
+            config accepts, its unchecked config dict (the engine runs it as an error
+            point).
     """
 
     index: int
     values: dict[str, Any]
-    config: dict[str, Any] = field(repr=False)
+    config: RunConfig | dict[str, Any] = field(repr=False)
 
 
 def split_values(text: str) -> list[str]:
@@ -239,14 +244,15 @@ def parse_range(text: str, option: str = "--random") -> SampleRange:
     return SampleRange(key, lo, hi, log, text)
 
 
-def _encode(key: str, value: Any) -> str:
-    return f"{key}={'none' if value is None else json.dumps(value)}"
+def change_key(key: str) -> str:
+    """The typed change key (:func:`fcc_pin.config.replace`) of a dotted option key."""
+    return key.replace(".", "__")
 
 
-def _check_value(base: Mapping[str, Any], key: str, value: Any, option: str) -> RunConfig:
+def _check_value(base: RunConfig, key: str, value: Any, option: str) -> RunConfig:
     """Apply ``key = value`` to ``base``; a ConfigError names the option, key and value."""
     try:
-        return config_from_dict(apply_overrides(base, [_encode(key, value)]))
+        return base.with_(**{change_key(key): value})
     except ConfigError as exc:
         raise ConfigError(f"{option}: {exc}") from None
 
@@ -314,14 +320,13 @@ def build_spec(
     total = math.prod(len(a.values) for a in spec.grid) * (samples or 1) * (seeds or 1)
     if total > MAX_POINTS:
         raise ConfigError(f"sweep: {total} points: expected at most {MAX_POINTS}")
-    data = config_to_dict(base)
     for axis in spec.grid:
         for value in axis.values:
-            _check_value(data, axis.key, value, f"--grid {axis.text!r}")
+            _check_value(base, axis.key, value, f"--grid {axis.text!r}")
     for option, ranges in (("--random", spec.random), ("--lhs", spec.lhs)):
         for r in ranges:
-            config = _check_value(data, r.key, r.lo, f"{option} {r.text!r}")
-            _check_value(data, r.key, r.hi, f"{option} {r.text!r}")
+            config = _check_value(base, r.key, r.lo, f"{option} {r.text!r}")
+            _check_value(base, r.key, r.hi, f"{option} {r.text!r}")
             if isinstance(_lookup(config, r.key), int):
                 raise ConfigError(
                     f"{option} {r.text!r}: {r.key} takes integers, not a continuous range; "
@@ -345,8 +350,8 @@ def draw_samples(spec: SweepSpec) -> list[dict[str, float]]:
 def expand(spec: SweepSpec, base: RunConfig | Mapping[str, Any]) -> list[Point]:
     """Every point of the sweep: grid product × samples × seeds, in that nesting.
 
-    A point's config dict is not validated here: a combination that no config
-    accepts is run as an ``"error"`` point by the engine.
+    A combination that no config accepts keeps its unchecked config dict, which the
+    engine runs as an ``"error"`` point with the config's message.
 
     Args:
         spec: The sweep.
@@ -354,15 +359,23 @@ def expand(spec: SweepSpec, base: RunConfig | Mapping[str, Any]) -> list[Point]:
 
     Returns:
         The points, indexed 0 … len − 1.
+
+    Raises:
+        ConfigError: For a base dict that is not a valid config.
     """
-    data = config_to_dict(base) if isinstance(base, RunConfig) else dict(base)
+    base = base if isinstance(base, RunConfig) else config_from_dict(base)
     axes: list[list[list[tuple[str, Any]]]] = [[[(a.key, v)] for v in a.values] for a in spec.grid]
     axes.append([list(s.items()) for s in draw_samples(spec)] or [[]])
     axes.append([[(SEED_KEY, s)] for s in range(spec.seeds)] if spec.seeds else [[]])
     points = []
     for combo in itertools.product(*axes):
         values = dict(item for part in combo for item in part)
-        config = apply_overrides(data, [_encode(k, v) for k, v in values.items()])
+        changes = {change_key(k): v for k, v in values.items()}
+        config: RunConfig | dict[str, Any]
+        try:
+            config = base.with_(**changes)
+        except ConfigError:
+            config = merge_changes(config_to_dict(base), changes)
         points.append(Point(len(points), values, config))
     return points
 
