@@ -20,7 +20,7 @@ import warnings
 import fcc_pin
 from fcc_pin import compute_metrics, load_config, load_robot
 from fcc_pin.errors import FccPinWarning
-from fcc_pin.experiments.arms import ERD_ARMS, arm_overrides
+from fcc_pin.experiments.arms import ERD_ARMS, arm_changes
 
 
 def how_it_loads(name: str) -> tuple[str, object]:
@@ -73,8 +73,8 @@ def main() -> None:
         joints = f"{robot.n_joints}: `{robot.joint_names[0]}` … `{robot.joint_names[-1]}`"
         rms, sat, messages = {}, {}, []
         for controller in ("fcc", "tdc"):
-            config = load_config(None, [*arm_overrides(name), f"controller.name={controller}",
-                                        f"sim.duration={args.duration}"])  # fmt: skip
+            config = load_config().with_(**arm_changes(name), controller__name=controller,
+                                         sim__duration=args.duration)  # fmt: skip
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always", FccPinWarning)
                 try:

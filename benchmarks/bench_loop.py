@@ -26,7 +26,7 @@ import warnings
 import numpy as np
 import pinocchio as pin
 
-from fcc_pin import load_robot_from_config, replace, simulate
+from fcc_pin import load_robot_from_config, simulate
 from fcc_pin.experiments.reproduce import default_base_config, scenario_config
 
 CALLS = {  # Pinocchio calls per sub-step
@@ -34,11 +34,13 @@ CALLS = {  # Pinocchio calls per sub-step
     "semi-implicit-euler": {"aba": 1},
     "rk4": {"aba": 4},
 }
+EFFORT_FRICTION = {"plant__friction__scale": "effort", "plant__friction__fc": 0.02,
+                   "plant__friction__fv": 0.02}  # fmt: skip
 ROBOT_SETTINGS = {
-    "paper-2dof": [],
-    "ur5": ["plant.friction.scale=effort", "plant.friction.fc=0.02", "plant.friction.fv=0.02"],
-    "panda": ["plant.friction.scale=effort", "plant.friction.fc=0.02", "plant.friction.fv=0.02",
-              'robot.locked_joints=["panda_finger_joint1", "panda_finger_joint2"]'],
+    "paper-2dof": {},
+    "ur5": EFFORT_FRICTION,
+    "panda": {**EFFORT_FRICTION,
+              "robot__locked_joints": ("panda_finger_joint1", "panda_finger_joint2")},
 }  # fmt: skip
 
 
@@ -65,11 +67,7 @@ def robot_config(name: str):
     base = scenario_config(default_base_config(), "normal", "fcc")
     if name == "paper-2dof":
         return base
-    from fcc_pin.config import apply_overrides, config_from_dict, config_to_dict
-
-    data = apply_overrides(config_to_dict(base), [f"robot.name={name}", "controller.mbar=auto",
-                                                  *ROBOT_SETTINGS[name]])  # fmt: skip
-    return config_from_dict(data)
+    return base.with_(robot__name=name, controller__mbar="auto", **ROBOT_SETTINGS[name])
 
 
 def main() -> None:
@@ -86,8 +84,8 @@ def main() -> None:
         config = robot_config(name)
         robot = load_robot_from_config(config.robot)
         for integrator in args.integrators.split(","):
-            run = replace(config, **{"plant.integrator": integrator})
-            simulate(replace(run, **{"sim.duration": 0.1}), robot=robot)  # warm the JIT cache
+            run = config.with_(plant__integrator=integrator)
+            simulate(run.with_(sim__duration=0.1), robot=robot)  # warm the JIT cache
             loop = min(simulate(run, robot=robot).wall_time for _ in range(args.repeat))
             n_sub = run.n_steps * run.sim.substeps
             bare = min(bare_cost(robot, CALLS[integrator], n_sub) for _ in range(args.repeat))

@@ -43,13 +43,11 @@ def sweep_configs(points: int, duration: float, integrator: str) -> list[RunConf
     n_eta = max(1, int(round(np.sqrt(2.0 * points))))
     n_fc = max(1, points // n_eta)
     configs = []
+    base = load_config().with_(sim__duration=duration, plant__integrator=integrator)
     for eta in np.geomspace(10.0, 2e4, n_eta).tolist():
         for fc in np.linspace(0.0, 100.0, n_fc).tolist():
-            configs.append(load_config(None, [
-                f"controller.eta={eta!r}", f"plant.friction.fc={fc!r}",
-                f"plant.friction.fv={fc!r}", f"sim.duration={duration!r}",
-                f"plant.integrator={integrator}",
-            ]))  # fmt: skip
+            configs.append(base.with_(controller__eta=eta, plant__friction__fc=fc,
+                                      plant__friction__fv=fc))  # fmt: skip
     return configs
 
 

@@ -21,7 +21,7 @@ import itertools
 import numpy as np
 
 from fcc_pin import improvement
-from fcc_pin.config import RunConfig, apply_overrides, config_from_dict, config_to_dict, replace
+from fcc_pin.config import RunConfig, override_changes
 from fcc_pin.experiments.reproduce import SCENARIOS, default_base_config, scenario_config
 from fcc_pin.experiments.sweep import run_points
 
@@ -33,10 +33,10 @@ FINE_SPANS = (0.1, 0.2, 0.5, 1.0, 2.0)
 
 def _config(job: tuple[str, str, float, float], overrides: list[str]) -> RunConfig:
     scenario, name, eta, s_max = job
-    base = config_from_dict(apply_overrides(config_to_dict(default_base_config()), overrides))
+    base = default_base_config().with_(**override_changes(overrides))
     config = scenario_config(base, scenario, name)
     if name == "fcc":
-        config = replace(config, **{"controller.eta": eta, "controller.s_max": s_max})
+        config = config.with_(controller__eta=eta, controller__s_max=s_max)
     return config
 
 

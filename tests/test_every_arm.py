@@ -16,7 +16,7 @@ import pytest
 import fcc_pin
 from fcc_pin import compute_metrics, load_config, load_robot
 from fcc_pin.errors import FccPinWarning, RobotLoadError
-from fcc_pin.experiments.arms import ERD_ARMS, arm_overrides
+from fcc_pin.experiments.arms import ERD_ARMS, arm_changes
 from fcc_pin.loop.reference import make_run_reference
 from fcc_pin.model.continuous import angle_configuration, with_revolute_angles
 from fcc_pin.plant.friction import JointFriction
@@ -139,8 +139,8 @@ def test_paper_reference_is_untouched_by_the_effort_check():
     for n in ERD_ARMS
 ])  # fmt: skip
 def test_fcc_tracks_every_arm_with_defaults(name):
-    config = load_config(None, [*arm_overrides(name), f"sim.duration={DURATION}",
-                                "metrics.window_periods=0.25"])  # fmt: skip
+    config = load_config().with_(**arm_changes(name), sim__duration=DURATION,
+                                 metrics__window_periods=0.25)  # fmt: skip
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FccPinWarning)
         result = fcc_pin.simulate(config)  # raises if the loop diverges

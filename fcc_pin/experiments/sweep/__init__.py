@@ -18,7 +18,7 @@ Example::
     from fcc_pin import load_config
     from fcc_pin.experiments.sweep import build_spec, run_sweep
 
-    base = load_config(None, ["sim.duration=5"])
+    base = load_config().with_(sim__duration=5.0)
     spec = build_spec(base, grid=["controller.eta=log:100:1e4:5", "plant.friction.fc=0,50"])
     sweep = run_sweep(spec, base, "eta-fc", workers=2)
     print(sweep.summary())

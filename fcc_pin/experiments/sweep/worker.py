@@ -12,7 +12,7 @@ from collections.abc import Mapping, Sequence
 from itertools import groupby
 from typing import Any
 
-from fcc_pin.config import RunConfig, config_from_dict, config_to_dict
+from fcc_pin.config import RobotConfig, RunConfig, config_from_dict
 from fcc_pin.experiments.sweep.outcome import RunOutcome, outcome_from
 
 __all__ = ["robot_key", "run_batch", "section", "worker_robot"]
@@ -29,17 +29,16 @@ def robot_key(data: Mapping[str, Any]) -> str:
     return json.dumps(section(data, "robot"), sort_keys=True, default=str)
 
 
-_ROBOTS: dict[str, Any] = {}
+_ROBOTS: dict[RobotConfig, Any] = {}
 
 
 def worker_robot(config: RunConfig) -> Any:
     """The robot of ``config.robot``, loaded once per process (workers reuse it)."""
     from fcc_pin.model.robot import load_robot_from_config
 
-    key = json.dumps(config_to_dict(config.robot), sort_keys=True)
-    if key not in _ROBOTS:
-        _ROBOTS[key] = load_robot_from_config(config.robot)
-    return _ROBOTS[key]
+    if config.robot not in _ROBOTS:  # a frozen section: equal sections, one robot
+        _ROBOTS[config.robot] = load_robot_from_config(config.robot)
+    return _ROBOTS[config.robot]
 
 
 def run_batch(datas: Sequence[Mapping[str, Any]]) -> list[RunOutcome]:
