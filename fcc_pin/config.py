@@ -34,6 +34,7 @@ from fcc_pin.config_values import (
     config_to_dict,
     convert,
     field_types,
+    fields_of,
     is_controller,
     unknown_key,
 )
@@ -546,7 +547,7 @@ def replace(config: RunConfig, **changes: Any) -> RunConfig:
 def _replace_path(node: Any, path: list[str], value: Any, prefix: str) -> Any:
     """``node`` (the section at dotted ``prefix``) with ``path`` set to ``value``."""
     cls, head, rest = type(node), path[0], path[1:]
-    fields = {f.name: f for f in dataclasses.fields(node)}
+    fields = fields_of(cls)
     if head not in fields:
         raise unknown_key(head, cls, prefix)
     dotted = f"{prefix}.{head}" if prefix else head

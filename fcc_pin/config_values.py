@@ -135,6 +135,12 @@ def field_types(cls: type) -> dict[str, Any]:
     return typing.get_type_hints(cls)
 
 
+@functools.cache
+def fields_of(cls: type) -> dict[str, dataclasses.Field]:
+    """Name → field of dataclass ``cls`` (cached per class)."""
+    return {f.name: f for f in dataclasses.fields(cls)}
+
+
 def unknown_key(key: str, cls: type, prefix: str) -> ConfigError:
     """The error for a key that dataclass ``cls`` (the section at ``prefix``) does not have."""
     where = prefix or "the configuration"

@@ -24,7 +24,7 @@ the issue's bound and leaves room for the explicit schemes' O(h) chatter at reve
 
 def config(controller: str, scenario: str, integrator: str, substeps: int) -> RunConfig:
     base = scenario_config(default_base_config(), scenario, controller)
-    return replace(base, **{"plant.integrator": integrator, "sim.substeps": substeps})
+    return replace(base, plant__integrator=integrator, sim__substeps=substeps)
 
 
 @cache
@@ -76,7 +76,6 @@ def test_lugre_friction_gives_one_answer_under_sticking_and_semi_implicit_euler(
     # agree to well under 1 % (measured: 4 significant digits).
     values = []
     for integrator in ("sticking", "semi-implicit-euler"):
-        cfg = replace(config("tdc", "normal", integrator, 100),
-                      **{"plant.friction.model": "lugre"})  # fmt: skip
+        cfg = replace(config("tdc", "normal", integrator, 100), plant__friction__model="lugre")
         values.append(np.asarray(compute_metrics(simulate(cfg)).Var))
     np.testing.assert_allclose(values[0], values[1], rtol=0.01)

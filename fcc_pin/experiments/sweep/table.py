@@ -16,6 +16,7 @@ import re
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from fcc_pin.config import RunConfig
 from fcc_pin.errors import ConfigError
 from fcc_pin.experiments.sweep.outcome import RunOutcome
 from fcc_pin.experiments.sweep.spec import SEED_KEY, Point, SweepSpec
@@ -116,6 +117,13 @@ def _per_joint(values: Sequence[Any], n: int) -> list[str]:
     return [_cell(values[k]) if k < len(values) else "" for k in range(n)]
 
 
+def _base_seed(point: Point) -> Any:
+    """``sim.seed`` of a point's config (its dict's, for a point no config accepts)."""
+    if isinstance(point.config, RunConfig):
+        return point.config.sim.seed
+    return point.config.get("sim", {}).get("seed", 0)
+
+
 def table_rows(
     spec: SweepSpec, points: Sequence[Point], outcomes: Mapping[int, RunOutcome]
 ) -> tuple[list[str], list[list[str]]]:
@@ -133,7 +141,7 @@ def table_rows(
     rows = []
     for point in points:
         outcome = outcomes.get(point.index)
-        seed = point.values.get(SEED_KEY, point.config.get("sim", {}).get("seed", 0))
+        seed = point.values.get(SEED_KEY, _base_seed(point))
         row = [str(point.index), *(_cell(point.values.get(k)) for k in spec.keys), _cell(seed)]
         if outcome is None:
             rows.append([*row, "pending", "", *([""] * (len(METRICS) + 2) * n), "", ""])
