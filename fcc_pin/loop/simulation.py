@@ -41,7 +41,7 @@ PAPER_MBAR = 0.15
 """The paper's M̄ (kg·m²), what ``controller.mbar = "auto"`` means on its arm."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ResolvedRun:
     """A config made explicit for its robot, each piece built once (see :func:`resolve_run`).
 
@@ -269,7 +269,7 @@ def make_plant(config: RunConfig, robot: Robot, friction: JointFriction) -> Plan
     )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PreparedRun:
     """Everything one run needs before its first sample (see :func:`prepare_run`).
 
