@@ -27,7 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from fcc_pin import load_robot_from_config, replace, simulate
-from fcc_pin.experiments.reproduce import default_base_config, scenario_config
+from fcc_pin.experiments.paper import default_base_config, scenario_config
 
 CALLS = {  # Pinocchio calls per sub-step
     "sticking": {"crba": 1, "nonLinearEffects": 1},

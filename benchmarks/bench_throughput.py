@@ -5,10 +5,10 @@ A 200-point sweep of FCC on the paper's arm — η ∈ 20 log-spaced values from
 reference (20 000 control steps at L = 1 ms, 10 sub-steps each), timed five ways:
 
 (a) run by run in one process (``fcc_pin.simulate``, the robot loaded once);
-(b) run by run on every core (a spawn process pool, one run per task);
-(c) batched in one process (``run_points(workers=1)``: lockstep batches);
-(d) batched on every core (``run_points()``: one batch per worker at a time);
-(e) batched on a 2-worker Dask ``LocalCluster`` (``run_points(client=…)``).
+(b) run by run on every core (``Session().jobs``: one run per job, no batching);
+(c) batched in one process (``Session(workers=1).run``: lockstep batches);
+(d) batched on every core (``Session().run``: one batch per worker at a time);
+(e) batched on a 2-worker Dask ``LocalCluster`` (``Session(client=…).run``).
 
 Every mode must give the same table: (c)–(e) bit for bit among themselves, and
 (a)/(b) to round-off (Pinocchio's batched calls differ from its single ones in the
@@ -23,19 +23,16 @@ Usage: ``python benchmarks/bench_throughput.py [--points 200] [--duration 20]
 from __future__ import annotations
 
 import argparse
-import multiprocessing
 import os
 import time
 import warnings
-from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
 from fcc_pin import load_config, load_robot_from_config, simulate
 from fcc_pin.config import RunConfig, config_from_dict, config_to_dict
 from fcc_pin.errors import FccPinError
-from fcc_pin.experiments.sweep.engine import run_points
-from fcc_pin.experiments.sweep.outcome import outcome_from
+from fcc_pin.runs import Job, Session, outcome_from
 
 
 def sweep_configs(points: int, duration: float, integrator: str) -> list[RunConfig]:
@@ -83,17 +80,17 @@ def run_mode(mode: str, configs: list[RunConfig]) -> tuple[float, list]:
         return time.perf_counter() - start, outcomes
     if mode == "b":
         start = time.perf_counter()
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(os.cpu_count(), mp_context=context) as pool:
-            outcomes = list(pool.map(_single, datas))
+        with Session() as session:  # one job per run: no batching
+            outcomes = session.jobs([Job(_single, (data,)) for data in datas])
         return time.perf_counter() - start, outcomes
     if mode == "c":
         start = time.perf_counter()
-        outcomes = run_points(datas, workers=1)
+        outcomes = Session(workers=1).run(datas)
         return time.perf_counter() - start, outcomes
     if mode == "d":
         start = time.perf_counter()
-        outcomes = run_points(datas)
+        with Session() as session:
+            outcomes = session.run(datas)
         return time.perf_counter() - start, outcomes
     from distributed import Client, LocalCluster
 
@@ -101,7 +98,7 @@ def run_mode(mode: str, configs: list[RunConfig]) -> tuple[float, list]:
                       dashboard_address=None) as cluster, Client(cluster) as client:  # fmt: skip
         client.run(lambda: None)  # workers are up before the clock starts
         start = time.perf_counter()
-        outcomes = run_points(datas, client=client)
+        outcomes = Session(client=client).run(datas)
         return time.perf_counter() - start, outcomes
 
 

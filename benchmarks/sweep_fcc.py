@@ -9,7 +9,7 @@ scenario), so FCC can be tuned with the same protocol as the baselines in
 no divergence). It justifies the defaults of ``FCCConfig``.
 Usage: ``python benchmarks/sweep_fcc.py [--quick] [--fine] [--workers N]
 [--scheduler tcp://HOST:PORT] [--set KEY=VALUE ...]``. The runs go through the sweep
-engine (:func:`fcc_pin.experiments.sweep.run_points`): local processes or a Dask
+engine (:class:`fcc_pin.runs.Session`): local processes or a Dask
 cluster; ``--set sim.duration=2`` makes a quick smoke run.
 """
 
@@ -22,8 +22,8 @@ import numpy as np
 
 from fcc_pin import improvement
 from fcc_pin.config import RunConfig, apply_overrides, config_from_dict, config_to_dict, replace
-from fcc_pin.experiments.reproduce import SCENARIOS, default_base_config, scenario_config
-from fcc_pin.experiments.sweep import run_points
+from fcc_pin.experiments.paper import SCENARIOS, default_base_config, scenario_config
+from fcc_pin.runs import Session
 
 ETAS = (0.0, 100.0, 300.0, 1000.0, 2000.0, 5000.0, 10000.0, 30000.0, 100000.0)
 SPANS = (0.02, 0.05, 0.1, 0.2, 0.5, 1.0)
@@ -58,9 +58,8 @@ def main() -> None:
     spans = FINE_SPANS if args.fine else (SPANS[::2] if args.quick else SPANS)
     jobs = [(s, "tdc", 0.0, 0.0) for s in SCENARIOS]
     jobs += [(s, "fcc", e, w) for s, e, w in itertools.product(SCENARIOS, etas, spans)]
-    outcomes = run_points(
-        [_config(job, args.set) for job in jobs], workers=args.workers, scheduler=args.scheduler
-    )
+    with Session(args.workers, scheduler=args.scheduler) as session:
+        outcomes = session.run([_config(job, args.set) for job in jobs])
     out = {(s, e, w): o for (s, _name, e, w), o in zip(jobs, outcomes, strict=True)}
     tdc = {s: out[(s, 0.0, 0.0)].metrics for s in SCENARIOS}
     print(

@@ -21,8 +21,8 @@ Protocol (the same for every baseline):
 Run: ``PYTHONPATH=. python benchmarks/tune_baselines.py [--processes 2] [--quick]
 [--json out.json] [--set KEY=VALUE ...] [--scheduler tcp://HOST:PORT]``. It prints one
 table per controller (best first) and a summary; a full run is 750 simulations, ~4.5
-min on 2 processes. The runs go through the sweep engine
-(:func:`fcc_pin.experiments.sweep.run_points`) in two rounds (everything that does not
+min on 2 processes. The runs go through the run layer
+(:class:`fcc_pin.runs.Session`, one held for both rounds) in two rounds (everything that does not
 depend on a winner, then NTSM's stage 2 and the TDC reference at k2 + κ*), on local
 processes or, with ``--scheduler``, a Dask cluster.
 
@@ -46,7 +46,7 @@ import numpy as np
 
 from fcc_pin.config import RunConfig, load_config
 from fcc_pin.controllers import CONTROLLERS
-from fcc_pin.experiments.sweep import RunOutcome, run_points
+from fcc_pin.runs import RunOutcome, Session
 
 SCENARIOS = (0.0, 50.0, 100.0)
 """fv = fc (N·m·s/rad and N·m) of the paper's three friction scenarios."""
@@ -118,15 +118,15 @@ def scenario_row(friction: float, outcome: RunOutcome) -> dict[str, Any]:
     }  # fmt: skip
 
 
-def evaluate_all(jobs: list[Job], engine: dict[str, Any]) -> list[dict[str, Any]]:
-    """Run every job in every scenario with one :func:`run_points` call; input order.
+def evaluate_all(jobs: list[Job], session: Session) -> list[dict[str, Any]]:
+    """Run every job in every scenario with one :meth:`Session.run` call; input order.
 
     Args:
         jobs: The parameter sets.
-        engine: ``run_points`` options (``workers``, ``scheduler``).
+        session: Where the runs go (local processes or a Dask scheduler).
     """
     configs = [c for job in jobs for c in job_configs(job)]
-    outcomes = run_points(configs, **engine)
+    outcomes = session.run(configs)
     n = len(SCENARIOS)
     return [
         {"controller": name, "params": params,
@@ -210,9 +210,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     args = parser.parse_args(argv)
     BASE.extend(args.set)
     grids, stage2 = (QUICK, QUICK_STAGE2) if args.quick else (GRIDS, NTSM_STAGE2)
-    engine: dict[str, Any] = (
-        {"scheduler": args.scheduler} if args.scheduler else {"workers": args.processes}
-    )
+    session = Session(args.processes, scheduler=args.scheduler).open()
 
     started = time.perf_counter()
     # Round 1: everything that does not depend on a winner, in one sweep.
@@ -220,7 +218,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     groups: dict[str, list[Job]] = {"tdc": [("tdc", {})], "fcc": [("fcc", {})]}
     groups.update({name: [(name, p) for p in grid(grids[name])] for name in ("ivf", "fls", "ntsm")})
     groups["ctc"] = ctc_jobs
-    flat = evaluate_all([job for jobs in groups.values() for job in jobs], engine)
+    flat = evaluate_all([job for jobs in groups.values() for job in jobs], session)
     raw: dict[str, list[dict[str, Any]]] = {}
     for name, jobs in groups.items():
         raw[name], flat = flat[: len(jobs)], flat[len(jobs) :]
@@ -239,7 +237,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     tdc_jobs: list[Job] = [] if fls_best is None else [
         ("tdc", {"k2": 70.0 + fls_best["params"]["kappa"]})
     ]  # fmt: skip
-    second = evaluate_all(stage2_jobs + tdc_jobs, engine) if stage2_jobs or tdc_jobs else []
+    second = evaluate_all(stage2_jobs + tdc_jobs, session) if stage2_jobs or tdc_jobs else []
+    session.close()
     everything["ntsm"] += [judge(e, reference) for e in second[: len(stage2_jobs)]]
     everything["ctc"] = [judge(e, reference) for e in raw["ctc"]]
     if tdc_jobs:

@@ -9,6 +9,7 @@ Typical use::
     config = fcc_pin.load_config(overrides=["plant.friction.fv=50", "plant.friction.fc=50"])
     result = fcc_pin.simulate(config)
     print(fcc_pin.compute_metrics(result).RMS)
+    reproduction = fcc_pin.reproduce(out="results")   # the paper's Section 4, with report
 """
 
 from __future__ import annotations
@@ -28,11 +29,12 @@ from fcc_pin.errors import (
     RobotLoadError,
     SimulationDivergedError,
 )
-from fcc_pin.experiments.metrics import Metrics, compute_metrics, improvement
 from fcc_pin.loop.batch import simulate_batch
 from fcc_pin.loop.result import Result
 from fcc_pin.loop.simulation import simulate
 from fcc_pin.model.robot import Robot, load_robot, load_robot_from_config
+from fcc_pin.pipeline import reproduce
+from fcc_pin.runs.metrics import Metrics, compute_metrics, improvement
 
 
 def make_controller(
@@ -90,6 +92,7 @@ __all__ = [
     "load_robot_from_config",
     "make_controller",
     "replace",
+    "reproduce",
     "simulate",
     "simulate_batch",
 ]

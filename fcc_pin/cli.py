@@ -19,89 +19,20 @@ def _progress(message: str) -> None:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from fcc_pin.experiments import substep_check
-    from fcc_pin.experiments.reproduce import (
-        Job,
-        format_table,
-        process_pool,
-        reproduction_configs,
-        reproduction_from,
-        run_configs,
-        run_progress,
-        staged_output,
-        start_jobs,
-        write_reproduction,
-    )
-    from fcc_pin.experiments.studies import run_studies
-    from fcc_pin.experiments.transient import transient_configs, transients_from
-    from fcc_pin.model.check import check_model
-    from fcc_pin.report import write_report
-    from fcc_pin.report.render import figure_jobs
-    from fcc_pin.viz.export import animation_targets, export_results_html
+    from fcc_pin.experiments.reproduce import format_table
+    from fcc_pin.pipeline import reproduce
 
+    started = time.perf_counter()
     base = load_config(args.config, args.set)
-    with staged_output(args.out, args.force) as staging:
-        started = time.perf_counter()
-        timings: dict[str, float] = {}
-        _progress(f"reproducing Sun, Liang & Wan (2023), Section 4 → {args.out}/")
-        with process_pool(args.jobs) as pool:
-            # One submission: the paper's runs, the transients and the sub-step check run
-            # as lockstep batches on every core, with no barrier between them.
-            paper = reproduction_configs(base)
-            starts = transient_configs(base, reused=paper)
-            fine = substep_check.plan(base)
-            configs = {**{("paper", *k): c for k, c in paper.items()},
-                       **{("transient", *k): c for k, c in starts.items()},
-                       **{("sub-step check", *k): c for k, c in fine.items()}}  # fmt: skip
-            results = run_configs(configs, pool, run_progress(_progress, len(configs)))
-            part = {name: {k[1:]: r for k, r in results.items() if k[0] == name}
-                    for name in ("paper", "transient", "sub-step check")}  # fmt: skip
-            reproduction = reproduction_from(base, part["paper"])
-            transients = transients_from(base, part["transient"], reproduction)
-            check = substep_check.build(base, reproduction, part["sub-step check"])
-            timings["paper runs, transients and sub-step check (s)"] = (
-                time.perf_counter() - started
-            )
-            studies = None
-            if args.studies and not args.no_studies:
-                _progress("measuring what the paper leaves open (η, integrator, q̈ source, start)")
-                mark = time.perf_counter()
-                studies = run_studies(base, executor=pool, progress=_progress, quick=args.quick)
-                timings["studies (s)"] = time.perf_counter() - mark
-            # The pool draws the figures and the animations (one job: the viewer's imports
-            # once), longest first, then writes the runs; meanwhile this process checks the
-            # model and writes the JSON files.
-            _progress("drawing the figures and animations, writing the runs")
-            mark = time.perf_counter()
-            jobs = figure_jobs(reproduction, staging / "figures", studies, transients)
-            pages = Job(export_results_html, (animation_targets(reproduction, staging),), 1.5)
-            outputs = start_jobs([pages, *jobs], pool)
-            model_check = check_model()
-            (staging / "transients.json").write_text(
-                json.dumps(transients.to_json(), indent=2) + "\n"
-            )
-            (staging / "substep_check.json").write_text(
-                json.dumps(check.to_json(), indent=2) + "\n"
-            )
-            if studies is not None:
-                (staging / "studies.json").write_text(
-                    json.dumps(studies.to_json(), indent=2) + "\n"
-                )
-            write_reproduction(reproduction, staging, executor=pool)
-            figures = [path for paths in outputs()[1:] for path in paths]
-            timings["figures and animations (s)"] = time.perf_counter() - mark
-        timings["total (s)"] = time.perf_counter() - started
-        write_report(
-            reproduction,
-            studies,
-            model_check,
-            staging,
-            figures,
-            timings=timings,
-            transients=transients,
-            substep_check=check,
-        )
-        _progress(f"wrote {len(figures)} figures, report.md/html, one HTML animation per scenario")
+    reproduction = reproduce(
+        base,
+        args.out,
+        studies=args.studies and not args.no_studies,
+        quick=args.quick,
+        force=args.force,
+        workers=args.jobs,
+        progress=_progress,
+    )
     print(format_table(reproduction))
     print(
         f"\nwrote {args.out}/report.html, report.md, results.json, figures/, animations/ and "
@@ -168,18 +99,12 @@ def _view_live(result: object, time_scale: float) -> None:
 
 
 def _cmd_robustness(args: argparse.Namespace) -> int:
-    from fcc_pin.experiments.reproduce import process_pool, staged_output
-    from fcc_pin.experiments.robustness import format_table, run_robustness, write_robustness
-    from fcc_pin.report.robustness_figures import write_robustness_figures
+    from fcc_pin.experiments.robustness import format_table
+    from fcc_pin.pipeline import robustness
 
+    started = time.perf_counter()
     base = load_config(args.config, args.set)
-    with staged_output(args.out, args.force) as staging:
-        started = time.perf_counter()
-        _progress(f"robustness study (normal friction + one change per case) → {args.out}/")
-        with process_pool(args.jobs) as pool:
-            study = run_robustness(base, executor=pool, progress=_progress)
-        write_robustness(study, staging)
-        write_robustness_figures(study, staging)
+    study = robustness(base, args.out, force=args.force, workers=args.jobs, progress=_progress)
     print(format_table(study))
     print(f"\nwrote {args.out}/robustness.json, table.txt and figures in "
           f"{time.perf_counter() - started:.1f} s")  # fmt: skip

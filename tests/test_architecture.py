@@ -2,8 +2,9 @@
 
 Each module's ``fcc_pin`` imports — at the top or inside functions — are read with
 :mod:`ast` and checked against the stage rules: model → plant → loop ← controllers →
-experiments → report / viz, with the shared ``errors``, ``vectors`` and ``config`` below
-everything and the CLI and ``fcc_pin/__init__`` on top.
+runs → experiments → report / viz → pipeline, with the shared ``errors``, ``vectors``
+and ``config`` below everything and the CLI and ``fcc_pin/__init__`` on top. Only the run
+layer (``fcc_pin/runs/``) creates process pools or Dask clients.
 """
 
 import ast
@@ -21,11 +22,17 @@ ALLOWED: dict[str, set[str]] = {
     "model": SHARED | {"model"},
     "plant": SHARED | {"model", "plant"},
     "loop": SHARED | {"config", "model", "plant", "controllers", "loop"},
-    "experiments": SHARED | {"config", "model", "plant", "controllers", "loop", "experiments"},
+    "runs": SHARED | {"config", "model", "loop", "runs"},
+    "experiments": SHARED
+    | {"config", "model", "plant", "controllers", "loop", "runs", "experiments"},
     "report": SHARED
-    | {"config", "model", "plant", "controllers", "loop", "experiments", "report"},
-    "viz": SHARED | {"config", "model", "loop", "viz"},
+    | {"config", "model", "plant", "controllers", "loop", "runs", "experiments", "report"},
+    "viz": SHARED | {"config", "model", "loop", "runs", "viz"},
+    "pipeline": SHARED
+    | {"config", "model", "plant", "controllers", "loop", "runs", "experiments", "report", "viz"},
 }
+POOL_MODULES = ("concurrent.futures", "multiprocessing", "distributed", "dask.distributed")
+"""What only the run layer may import (process pools, Dask clients)."""
 TOP = {"cli", "__init__", "__main__"}
 
 
@@ -65,6 +72,28 @@ def test_imports_point_down_the_data_path(path):
     assert not forbidden, f"{path.relative_to(PACKAGE)} ({stage}) imports {sorted(forbidden)}"
 
 
+def pool_imports(path: Path) -> set[str]:
+    """Every module of :data:`POOL_MODULES` (or below one) that ``path`` imports."""
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        names = []
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names = [node.module] + [f"{node.module}.{alias.name}" for alias in node.names]
+        elif isinstance(node, ast.Import):
+            names = [alias.name for alias in node.names]
+        for name in names:
+            found |= {m for m in POOL_MODULES if name == m or name.startswith(m + ".")}
+    return found
+
+
+def test_only_the_run_layer_creates_pools_or_dask_clients():
+    outside = {str(p.relative_to(PACKAGE)): sorted(found) for p in PACKAGE.rglob("*.py")
+               if stage_of(p) != "runs" and (found := pool_imports(p))}  # fmt: skip
+    assert not outside, outside
+    inside = set().union(*(pool_imports(p) for p in (PACKAGE / "runs").glob("*.py")))
+    assert {"concurrent.futures", "multiprocessing", "distributed"} <= inside  # the test sees
+
+
 def test_no_controller_sees_the_plant_or_the_model():
     for path in (PACKAGE / "controllers").glob("*.py"):
         assert not fcc_pin_imports(path) & {"plant", "model", "loop"}, path.name
@@ -77,6 +106,6 @@ def test_no_module_is_over_600_lines():
 
 
 def test_every_stage_is_a_package_with_a_docstring():
-    for stage in ("model", "plant", "loop", "controllers", "experiments", "report", "viz"):
+    for stage in ("model", "plant", "loop", "controllers", "runs", "experiments", "report", "viz"):
         init = PACKAGE / stage / "__init__.py"
         assert ast.get_docstring(ast.parse(init.read_text(encoding="utf-8"))), stage

@@ -18,7 +18,7 @@ import umsgpack
 
 from fcc_pin import Result, compute_metrics, load_config, simulate
 from fcc_pin.cli import main
-from fcc_pin.experiments.reproduce import PAPER
+from fcc_pin.experiments.paper import PAPER
 
 SHORT = ["--set", "sim.duration=4", "--set", "metrics.window_periods=0.5"]
 

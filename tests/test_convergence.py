@@ -14,7 +14,7 @@ import pytest
 
 from fcc_pin import compute_metrics, replace, simulate
 from fcc_pin.config import RunConfig
-from fcc_pin.experiments.reproduce import default_base_config, scenario_config
+from fcc_pin.experiments.paper import default_base_config, scenario_config
 from fcc_pin.plant import INTEGRATORS
 
 AGREE = 0.05

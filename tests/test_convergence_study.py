@@ -16,7 +16,6 @@ import pytest
 from fcc_pin.config import RunConfig, load_config
 from fcc_pin.experiments.studies import (
     STUDY_KEYS,
-    InlineExecutor,
     Study,
     convergence,
     run_studies,
@@ -32,7 +31,8 @@ from fcc_pin.experiments.studies.convergence import (
     SUBSTEPS,
     SUBSTEPS_QUICK,
 )
-from fcc_pin.experiments.studies.runner import Runner, job_cost
+from fcc_pin.experiments.studies.runner import Runner
+from fcc_pin.runs import Session, run_cost
 
 VAR = ("Var j1 (rad²)", "Var j2 (rad²)")
 REL = ("(Var−Var*)/Var* j1 (%)", "(Var−Var*)/Var* j2 (%)")
@@ -47,7 +47,7 @@ def base() -> RunConfig:
 def study(base: RunConfig) -> Study:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the explicit integrators warn about sgn(0)
-        studies = run_studies(base, executor=InlineExecutor(), quick=True, studies=["convergence"])
+        studies = run_studies(base, session=Session(workers=1), quick=True, studies=["convergence"])
     assert list(studies.studies) == ["convergence"]
     assert studies.n_runs == len(studies.studies["convergence"].rows)
     return studies.studies["convergence"]
@@ -60,7 +60,7 @@ def _by(study: Study) -> dict[tuple[str, str, str, int], dict]:
 def test_convergence_is_a_default_study() -> None:
     assert "convergence" in STUDY_KEYS
     with pytest.raises(ValueError, match="unknown studies"):
-        run_studies(executor=InlineExecutor(), studies=["nope"])
+        run_studies(session=Session(workers=1), studies=["nope"])
 
 
 def test_plan_of_the_full_study_adds_the_base_substeps() -> None:
@@ -71,7 +71,7 @@ def test_plan_of_the_full_study_adds_the_base_substeps() -> None:
     assert plan["substeps"]["sticking"] == list(SUBSTEPS)
     per_group = sum(len(v) for v in plan["substeps"].values())
     assert len(runner.jobs) == len(plan["runs"]) == 2 * 2 * per_group
-    longest = max(runner.jobs.values(), key=job_cost)
+    longest = max(runner.jobs.values(), key=run_cost)
     assert (longest["plant"]["integrator"], longest["sim"]["substeps"]) == ("rk4", 100)
     assert longest["sim"]["duration"] == 20.0
 

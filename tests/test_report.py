@@ -15,8 +15,9 @@ import pytest
 from fcc_pin.config import load_config
 from fcc_pin.controllers import CONTROLLERS
 from fcc_pin.errors import FccPinError
-from fcc_pin.experiments.reproduce import PAPER, Reproduction, process_pool, run_reproduction
-from fcc_pin.experiments.studies import STUDY_KEYS, InlineExecutor, run_studies
+from fcc_pin.experiments.paper import PAPER
+from fcc_pin.experiments.reproduce import Reproduction, run_reproduction
+from fcc_pin.experiments.studies import STUDY_KEYS, run_studies
 from fcc_pin.experiments.transient import run_transients
 from fcc_pin.model.check import check_model
 from fcc_pin.model.robot import load_robot_from_config
@@ -37,6 +38,7 @@ from fcc_pin.report.figures import (
     write_all_figures,
     write_scenario_figures,
 )
+from fcc_pin.runs import Session
 from fcc_pin.viz.export import write_animations
 
 QUICK = ["sim.duration=4", "metrics.window_periods=0.5"]
@@ -109,10 +111,10 @@ def test_a_process_pool_draws_the_same_figures_in_the_same_order(
     written: dict, tmp_path: Path
 ) -> None:
     rep, serial = written["rep"], written["figures"]
-    with process_pool(2) as pool:
+    with Session(2) as session:
         figures = write_all_figures(rep, tmp_path / "figures", studies=written["studies"],
-                                    transients=written["transients"], executor=pool)  # fmt: skip
-        pages = write_animations(rep, tmp_path, executor=pool)
+                                    transients=written["transients"], session=session)  # fmt: skip
+        pages = write_animations(rep, tmp_path, session=session)
     assert [p.name for p in figures] == [p.name for p in serial]
     for ours, theirs in zip(figures, serial, strict=True):
         assert ours.read_bytes() == theirs.read_bytes(), ours.name
@@ -347,7 +349,7 @@ def test_decimation_keeps_the_envelope() -> None:
 
 def test_studies_run_inline_and_scenario_figures_for_any_controllers(tmp_path: Path) -> None:
     base = load_config(None, ["sim.duration=0.5", "metrics.window_periods=0.1"])
-    studies = run_studies(base, executor=InlineExecutor(), studies=["acceleration"], quick=False)
+    studies = run_studies(base, session=Session(workers=1), studies=["acceleration"], quick=False)
     values = studies.studies["acceleration"].data["values"]
     # 3 scenarios × (TDC, FCC) × each acceleration source
     assert list(studies.studies) == ["acceleration"] and studies.n_runs == 6 * len(values) >= 12

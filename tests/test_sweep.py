@@ -1,10 +1,9 @@
-"""The sweep engine and ``fcc-pin sweep``: specs, batches, failures, storage, resuming."""
+"""``fcc-pin sweep``: specs, storage, resuming, figures (the runs: tests/runs/)."""
 
 import csv
 import io
 import json
 import math
-import os
 import shutil
 
 import numpy as np
@@ -17,20 +16,11 @@ from fcc_pin import compute_metrics, load_config, simulate
 from fcc_pin.cli import main
 from fcc_pin.config import replace
 from fcc_pin.errors import ConfigError, SimulationDivergedError
-from fcc_pin.experiments.sweep import (
-    ProgressBar,
-    RunOutcome,
-    build_spec,
-    engine,
-    expand,
-    run_points,
-    run_sweep,
-)
-from fcc_pin.experiments.sweep.engine import plan_batches, similarity_key
+from fcc_pin.experiments.sweep import ProgressBar, build_spec, expand, run_sweep
 from fcc_pin.experiments.sweep.sampling import SampleRange, draw_columns, latin_hypercube
 from fcc_pin.experiments.sweep.spec import parse_grid, split_values
-from fcc_pin.experiments.sweep.worker import run_batch
 from fcc_pin.report.sweep_figures import aggregate, sweep_figure, write_sweep_figures
+from fcc_pin.runs import RunOutcome
 
 # A 2-D sweep: η × Coulomb level; η = 1e9 runs away within milliseconds (|q̇| > 10 rad/s).
 BASE = ["sim.duration=1.5", "sim.max_velocity=10"]
@@ -184,22 +174,6 @@ def test_bad_specs_are_one_line_config_errors_naming_the_key(options, message):
 # ----------------------------------------------------------------------------- engine
 
 
-def test_batches_group_similar_runs_and_cover_every_point():
-    base = load_config(None, [])
-    configs = []
-    for integrator in ("sticking", "rk4"):
-        for eta in range(10):
-            configs.append(replace(base, **{"plant.integrator": integrator, "controller.eta": eta}))
-    datas = [run_config for run_config in map(engine._as_dict, configs)]
-    batches = plan_batches(datas, workers=2, batch_size=4)
-    assert sorted(i for b in batches for i in b) == list(range(20))
-    assert all(len(b) <= 4 for b in batches)
-    for b in batches:
-        assert len({similarity_key(datas[i]) for i in b}) == 1
-    assert engine.default_batch_size(10_000, 2) == 64
-    assert engine.default_batch_size(40, 2) == 5
-
-
 def counting_simulate_batch(monkeypatch):
     calls = []
     original = batch_module.simulate_batch
@@ -212,50 +186,6 @@ def counting_simulate_batch(monkeypatch):
 
     monkeypatch.setattr(batch_module, "simulate_batch", counted)
     return calls
-
-
-def test_any_failure_becomes_the_points_outcome_and_the_rest_finish(monkeypatch):
-    calls = counting_simulate_batch(monkeypatch)
-    base = load_config(None, BASE)
-    configs = [
-        replace(base, **{"controller.eta": 100.0}),
-        replace(base, **{"controller.eta": 777.0}),  # an unexpected exception
-        {"controller": {"etaa": 1.0}},  # an invalid config dict
-        replace(base, **{"controller.eta": 1e9}),  # diverges
-        {**engine._as_dict(base), "robot": {"name": "ur55"}},  # a robot that does not load
-    ]
-    seen = []
-    outcomes = run_points(configs, workers=1, batch_size=8, on_batch=lambda i, o: seen.extend(i))
-    assert calls == [3, 1, 1, 1]  # the batch of 3, then one by one after it raised
-    assert [o.status for o in outcomes] == ["ok", "error", "error", "diverged", "error"]
-    assert "RuntimeError: boom at eta 777" in outcomes[1].error
-    assert "unknown key controller.etaa" in outcomes[2].error
-    assert "did you mean 'ur5'" in outcomes[4].error
-    assert outcomes[3].diverged_at is not None and outcomes[3].metrics is None
-    alone = compute_metrics(batch_module.simulate_batch([configs[0]])[0])
-    assert outcomes[0].metrics == alone
-    assert outcomes[0].config["controller"]["mbar"] == 0.15  # the resolved config
-    assert sorted(seen) == [0, 1, 2, 3, 4]
-
-
-def die_on_eta_777(datas):
-    """A worker task that kills its process on η = 777 (as a crash in C would)."""
-    if any(d["controller"]["eta"] == 777.0 for d in datas):
-        os._exit(3)
-    return run_batch(datas)
-
-
-def test_a_dying_worker_fails_only_its_point():
-    base = load_config(None, BASE)
-    etas = (100.0, 200.0, 777.0, 300.0, 400.0)
-    datas = [engine._as_dict(replace(base, **{"controller.eta": e})) for e in etas]
-    sink = engine._Collector(len(datas), None, None)
-    engine._run_local(datas, [[0, 1], [2, 3], [4]], 2, sink, task=die_on_eta_777)
-    statuses = [o.status for o in sink.outcomes]
-    assert statuses == ["ok", "ok", "error", "ok", "ok"]
-    assert "worker failed: BrokenProcessPool" in sink.outcomes[2].error
-    expected = run_batch([datas[i] for i in (0, 1, 3, 4)])
-    assert [sink.outcomes[i].metrics for i in (0, 1, 3, 4)] == [o.metrics for o in expected]
 
 
 def test_progress_bar_redraws_on_a_terminal_and_prints_lines_elsewhere():
@@ -444,22 +374,6 @@ def test_samples_are_drawn_as_a_scatter_of_the_first_two_keys(tmp_path):
     worst = [max(run.outcomes[i].metrics.MAV) for i in range(4)]
     assert dots.get_array().tolist() == worst
     assert axes[0].get_xscale() == "log" and "worst joint" in axes[1].get_ylabel()
-
-
-def test_points_on_a_callers_executor_equal_the_in_process_run():
-    from concurrent.futures import ThreadPoolExecutor
-
-    from fcc_pin.experiments.sweep.engine import run_points
-
-    configs = [load_config(None, ["sim.duration=0.5", f"controller.eta={eta}"])
-               for eta in (0, 800, 4000)]  # fmt: skip
-    alone = run_points(configs, workers=1)
-    with ThreadPoolExecutor(2) as pool:  # left running by run_points, reused twice
-        first = run_points(configs, executor=pool)
-        second = run_points(configs[::-1], executor=pool)
-        assert not pool._shutdown
-    for a, b, c in zip(alone, first, second[::-1], strict=True):
-        assert a.metrics == b.metrics == c.metrics and a.status == b.status == "ok"
 
 
 def test_a_point_held_only_by_saturation_is_marked_unstable(tmp_path):

@@ -7,7 +7,8 @@ from distributed import Client, LocalCluster
 
 from fcc_pin import load_config
 from fcc_pin.cli import main
-from fcc_pin.experiments.sweep import build_spec, expand, run_points, run_sweep
+from fcc_pin.experiments.sweep import build_spec, expand, run_sweep
+from fcc_pin.runs import Session
 
 BASE = ["sim.duration=1.5", "sim.max_velocity=10"]
 GRID = ["controller.eta=100,2000,1e9", "plant.friction.fc=0,50"]
@@ -62,7 +63,7 @@ def test_the_cli_runs_on_a_scheduler_address(cluster, tmp_path, capsys):
     rows = read_csv(tmp_path / "cli" / "sweep.csv")
     base = load_config(None, BASE)
     spec = build_spec(base, grid=GRID)
-    alone = run_points([p.config for p in expand(spec, base)], workers=1)
+    alone = Session(workers=1).run([p.config for p in expand(spec, base)])
     for row, outcome in zip(rows, alone, strict=True):
         assert row["status"] == outcome.status
         if outcome.ok:
@@ -72,8 +73,8 @@ def test_the_cli_runs_on_a_scheduler_address(cluster, tmp_path, capsys):
 def test_a_failing_point_on_the_cluster_is_recorded_not_raised(cluster):
     base = load_config(None, BASE)
     with Client(cluster) as client:
-        outcomes = run_points(
-            [base, {"controller": {"etaa": 1.0}}, {"sim": {"duration": -1.0}}], client=client
+        outcomes = Session(client=client).run(
+            [base, {"controller": {"etaa": 1.0}}, {"sim": {"duration": -1.0}}]
         )
     assert [o.status for o in outcomes] == ["ok", "error", "error"]
     assert "did you mean controller.eta?" in outcomes[1].error

@@ -24,7 +24,7 @@ import numpy as np
 
 from fcc_pin.config import replace
 from fcc_pin.experiments.metrics import compute_metrics, improvement
-from fcc_pin.experiments.reproduce import SCENARIOS, default_base_config, scenario_config
+from fcc_pin.experiments.paper import SCENARIOS, default_base_config, scenario_config
 from fcc_pin.loop.simulation import simulate
 
 ENGINES = ("pinocchio", "mujoco")

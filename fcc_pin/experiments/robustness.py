@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable, Sequence
-from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -20,8 +19,8 @@ import numpy as np
 from fcc_pin.config import RunConfig, apply_overrides, config_from_dict, config_to_dict
 from fcc_pin.controllers import CONTROLLERS
 from fcc_pin.experiments.metrics import Metrics, compute_metrics, improvement
-from fcc_pin.experiments.reproduce import default_base_config, run_configs, scenario_config
-from fcc_pin.loop.result import Result
+from fcc_pin.experiments.paper import default_base_config, scenario_config
+from fcc_pin.runs import RunOutcome, Session
 
 CASES: dict[str, tuple[str, tuple[str, ...]]] = {
     "paper (normal friction)": ("eq. 41, Fv = Fc = 50, ideal sensing", ()),
@@ -116,7 +115,7 @@ def run_robustness(
     base: RunConfig | None = None,
     cases: Sequence[str] = tuple(CASES),
     controllers: Sequence[str] | None = None,
-    executor: Executor | None = None,
+    session: Session | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> Robustness:
     """Run every (case, controller) pair.
@@ -125,7 +124,7 @@ def run_robustness(
         base: Base configuration (default: the paper's setup).
         cases: Case names from :data:`CASES`.
         controllers: Controller names (default: TDC, NTSM and FCC, those registered).
-        executor: Runs simulations in parallel when given.
+        session: Runs the simulations (e.g. on worker processes; ``None``: here).
         progress: Called with a one-line message after each run.
     """
     base = default_base_config() if base is None else base
@@ -133,15 +132,16 @@ def run_robustness(
     configs = {(case, name): case_config(base, case, name) for case in cases for name in names}
     done = 0
 
-    def report(key: tuple[str, str], result: Result) -> None:
+    def report(key: tuple[str, str], outcome: RunOutcome) -> None:
         nonlocal done
         done += 1
-        if progress is not None:
-            rms = ", ".join(f"{x:.2e}" for x in compute_metrics(result).RMS)
+        if progress is not None and outcome.metrics is not None:
+            rms = ", ".join(f"{x:.2e}" for x in outcome.metrics.RMS)
             progress(f"[{done}/{len(configs)}] {key[0]:<44} {key[1]:<5} RMS = {rms} rad")
 
     study = Robustness(base=base)
-    for (case, name), result in run_configs(configs, executor, report).items():
+    session = Session(workers=1) if session is None else session
+    for (case, name), result in session.results(configs, report).items():
         study.metrics.setdefault(case, {})[name] = compute_metrics(result)
         study.saturated.setdefault(case, {})[name] = int(np.sum(result.saturation_count))
     return study

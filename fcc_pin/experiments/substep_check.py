@@ -21,7 +21,8 @@ from typing import Any
 
 from fcc_pin.config import RunConfig, replace
 from fcc_pin.experiments.metrics import compute_metrics
-from fcc_pin.experiments.reproduce import Reproduction, scenario_config
+from fcc_pin.experiments.paper import scenario_config
+from fcc_pin.experiments.reproduce import Reproduction
 from fcc_pin.experiments.studies.convergence import DEFAULT_TOL
 from fcc_pin.loop.result import Result
 

@@ -24,16 +24,17 @@ from __future__ import annotations
 
 import math
 from collections.abc import Container, Mapping, Sequence
-from concurrent.futures import Executor
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from fcc_pin.config import RunConfig, apply_overrides, config_from_dict, config_to_dict
-from fcc_pin.experiments.reproduce import SCENARIOS, Reproduction, run_configs, scenario_config
+from fcc_pin.experiments.paper import SCENARIOS, scenario_config
+from fcc_pin.experiments.reproduce import Reproduction
 from fcc_pin.loop.result import Result
 from fcc_pin.loop.trajectory import make_trajectory
 from fcc_pin.model.robot import load_robot_from_config
+from fcc_pin.runs import Session
 
 __all__ = [
     "BAND_RAD",
@@ -106,7 +107,7 @@ class Transients:
         return [s for s in STARTS if s in have]
 
     def scenarios(self) -> list[str]:
-        """The scenarios run, in :data:`~fcc_pin.experiments.reproduce.SCENARIOS` order."""
+        """The scenarios run, in :data:`~fcc_pin.experiments.paper.SCENARIOS` order."""
         have = {k[1] for k in self.metrics}
         return [s for s in SCENARIOS if s in have]
 
@@ -240,7 +241,7 @@ def run_transients(
     scenarios: Sequence[str] = tuple(SCENARIOS),
     controllers: Sequence[str] = TRANSIENT_CONTROLLERS,
     starts: Sequence[str] = STARTS,
-    executor: Executor | None = None,
+    session: Session | None = None,
     reproduction: Reproduction | None = None,
 ) -> Transients:
     """Run the paper's controllers from each start and measure their transients.
@@ -250,7 +251,7 @@ def run_transients(
         scenarios: Friction scenarios.
         controllers: Controller names.
         starts: A subset of :data:`STARTS`.
-        executor: Runs the simulations in parallel (``None``: here).
+        session: Runs the simulations (e.g. on worker processes; ``None``: here).
         reproduction: Its runs are reused for the ``reference`` start when present.
 
     Returns:
@@ -259,5 +260,5 @@ def run_transients(
     have = reproduction.results if reproduction is not None else {}
     reused = {(sc, n) for sc, by in have.items() for n in by}
     configs = transient_configs(base, scenarios, controllers, starts, reused)
-    results = run_configs(configs, executor)
+    results = (Session(workers=1) if session is None else session).results(configs)
     return transients_from(base, results, reproduction, scenarios, controllers, starts)

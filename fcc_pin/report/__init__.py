@@ -7,7 +7,7 @@ into a Markdown report with
 - the setup and every choice the paper leaves open (read from the configs);
 - the paper's errata found by the model check;
 - per-scenario metric tables and figures;
-- every number the paper publishes (:data:`fcc_pin.experiments.reproduce.PAPER`) next to ours,
+- every number the paper publishes (:data:`fcc_pin.experiments.paper.PAPER`) next to ours,
   and the paper's two definitions of Var with both readings;
 - what the paper claims but never measures: transient and convergence, the TDE error δ
   of eq. 14, smooth and jitter-free control inputs;

@@ -17,7 +17,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from fcc_pin.experiments.metrics import Metrics
-from fcc_pin.experiments.reproduce import PAPER, Reproduction
+from fcc_pin.experiments.paper import PAPER
+from fcc_pin.experiments.reproduce import Reproduction
 from fcc_pin.report.boxplot_claims import boxplot_claims
 from fcc_pin.report.comparison import PAPER_TRIO, fcc_gains
 from fcc_pin.report.dynamics_claims import dynamics_claims, input_claims

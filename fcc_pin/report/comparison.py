@@ -8,7 +8,8 @@ from typing import Any
 import numpy as np
 
 from fcc_pin.experiments.metrics import Metrics
-from fcc_pin.experiments.reproduce import PAPER, Reproduction
+from fcc_pin.experiments.paper import PAPER
+from fcc_pin.experiments.reproduce import Reproduction
 from fcc_pin.report.format import is_finite, mean, num
 from fcc_pin.report.labels import controller_label
 
@@ -69,7 +70,7 @@ def paper_comparison(
 
     Args:
         reproduction: A :class:`~fcc_pin.experiments.reproduce.Reproduction`.
-        paper: Published numbers (default :data:`fcc_pin.experiments.reproduce.PAPER`).
+        paper: Published numbers (default :data:`fcc_pin.experiments.paper.PAPER`).
 
     Returns:
         Rows with ``key`` (dotted, see :func:`flatten_paper`), ``quantity``, ``paper``,

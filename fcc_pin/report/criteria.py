@@ -12,7 +12,8 @@ from collections.abc import Mapping
 from typing import Any
 
 from fcc_pin.experiments.metrics import Metrics
-from fcc_pin.experiments.reproduce import PAPER, Reproduction
+from fcc_pin.experiments.paper import PAPER
+from fcc_pin.experiments.reproduce import Reproduction
 from fcc_pin.report.claims import FRICTION_SCENARIOS, best_in_all
 from fcc_pin.report.comparison import fcc_gains, orderings
 from fcc_pin.report.format import label_list, yes_no

@@ -11,7 +11,8 @@ from collections.abc import Mapping
 import numpy as np
 
 from fcc_pin.experiments.metrics import Metrics
-from fcc_pin.experiments.reproduce import PAPER, Reproduction
+from fcc_pin.experiments.paper import PAPER
+from fcc_pin.experiments.reproduce import Reproduction
 from fcc_pin.loop.result import Result
 from fcc_pin.report.comparison import PAPER_TRIO, fcc_gains, orderings, paper_mean_of_scenarios
 from fcc_pin.report.format import mean, num

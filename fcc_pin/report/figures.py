@@ -38,7 +38,8 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from fcc_pin.experiments.metrics import Metrics, improvement, window_slice
-from fcc_pin.experiments.reproduce import PAPER, SCENARIOS, Reproduction
+from fcc_pin.experiments.paper import PAPER, SCENARIOS
+from fcc_pin.experiments.reproduce import Reproduction
 from fcc_pin.loop.result import Result
 from fcc_pin.loop.trajectory import make_trajectory
 from fcc_pin.report.labels import (
@@ -64,10 +65,9 @@ from fcc_pin.report.plotting import (
 )
 
 if TYPE_CHECKING:
-    from concurrent.futures import Executor
-
     from fcc_pin.experiments.studies import Studies
     from fcc_pin.experiments.transient import Transients
+    from fcc_pin.runs import Session
 
 __all__ = [
     "CONTROLLER_STYLES",
@@ -417,7 +417,7 @@ def figure_rms_vs_friction(
 
     Args:
         metrics: ``reproduction.metrics``.
-        friction: Scenario → friction level (``reproduce.SCENARIOS``); unknown
+        friction: Scenario → friction level (``paper.SCENARIOS``); unknown
             scenarios are placed by their order.
     """
     scenarios = list(metrics)
@@ -504,7 +504,7 @@ def write_all_figures(
     directory: str | os.PathLike[str],
     studies: Studies | None = None,
     transients: Transients | None = None,
-    executor: Executor | None = None,
+    session: Session | None = None,
 ) -> list[Path]:
     """Write every scenario's figures, the cross-scenario ones, the studies' and the dynamics'.
 
@@ -516,10 +516,9 @@ def write_all_figures(
         transients: Optional :class:`~fcc_pin.experiments.transient.Transients`: adds
             ``transient_<start>.png`` and ``convergence.png``; ``tde_error.png`` is
             written whenever TDC and FCC ran under significant friction.
-        executor: Draws the figures in parallel, e.g. a
-            :func:`~fcc_pin.experiments.reproduce.process_pool` (the jobs of
-            :func:`fcc_pin.report.render.figure_jobs`); ``None`` draws them here. The
-            files are the same.
+        session: Draws the figures on the workers of a :class:`~fcc_pin.runs.Session`
+            (the jobs of :func:`fcc_pin.report.render.figure_jobs`); ``None`` draws
+            them here. The files are the same.
 
     Returns:
         All PNG paths written: per scenario in :data:`FIGURE_KINDS` order, the
@@ -527,4 +526,4 @@ def write_all_figures(
     """
     from fcc_pin.report.render import render_figures  # the jobs; it imports this module
 
-    return render_figures(reproduction, directory, studies, transients, executor)
+    return render_figures(reproduction, directory, studies, transients, session)

@@ -142,7 +142,7 @@ def _comparison_section(reproduction: Reproduction) -> list[str]:
     return [
         "## 4. Every number the paper publishes, next to ours",
         "",
-        "Keys follow `fcc_pin.experiments.reproduce.PAPER`; ratio = ours / paper.",
+        "Keys follow `fcc_pin.experiments.paper.PAPER`; ratio = ours / paper.",
         "",
         table(("key", "quantity", "paper", "ours", "ours / paper", "note"), rows),
         "",

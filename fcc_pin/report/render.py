@@ -1,11 +1,11 @@
 """The report's figures as jobs for a process pool.
 
 :func:`figure_jobs` cuts :func:`~fcc_pin.report.figures.write_all_figures` into
-independent :class:`~fcc_pin.experiments.reproduce.Job` s, each given only the runs it
+independent :class:`~fcc_pin.runs.Job` s, each given only the runs it
 draws (a pool pickles a job's arguments to its worker): one scenario's time-series
 figures get that scenario's runs, its metrics figure and the cross-scenario figures only
 the metrics, the TDE-error figure its two runs.
-:func:`~fcc_pin.experiments.reproduce.start_jobs` runs them on a pool, longest first, so
+:meth:`fcc_pin.runs.Session.start` runs them on its workers, longest first, so
 the workers finish together (the command line adds the HTML animations to the same
 batch). Each PNG is drawn by the same code as in the serial writers: the files are the same.
 
@@ -16,12 +16,12 @@ a process that only dispatches, like the command line's, never loads it.
 from __future__ import annotations
 
 import os
-from concurrent.futures import Executor
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from fcc_pin.experiments.reproduce import Job, Reproduction, run_jobs
+from fcc_pin.experiments.reproduce import Reproduction
 from fcc_pin.report.labels import FIGURE_KINDS, METRICS_ONLY_KINDS
+from fcc_pin.runs import Job, Session, run_jobs
 
 if TYPE_CHECKING:
     from fcc_pin.experiments.studies import Studies
@@ -147,12 +147,12 @@ def render_figures(
     directory: str | os.PathLike[str],
     studies: Studies | None = None,
     transients: Transients | None = None,
-    executor: Executor | None = None,
+    session: Session | None = None,
 ) -> list[Path]:
-    """Write every figure (see :func:`figure_jobs`), in parallel when given an executor.
+    """Write every figure (see :func:`figure_jobs`), on a session's workers when given.
 
     Returns:
         All PNG paths written, in :func:`~fcc_pin.report.figures.write_all_figures` order.
     """
     jobs = figure_jobs(reproduction, directory, studies, transients)
-    return [path for paths in run_jobs(jobs, executor) for path in paths]
+    return [path for paths in run_jobs(jobs, session) for path in paths]

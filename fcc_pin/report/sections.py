@@ -12,7 +12,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from fcc_pin.experiments.reproduce import SCENARIOS, Reproduction
+from fcc_pin.experiments.paper import SCENARIOS
+from fcc_pin.experiments.reproduce import Reproduction
 from fcc_pin.report.format import image, joint_cols, num, pct, table, yes_no
 from fcc_pin.report.labels import (
     FIGURE_KINDS,

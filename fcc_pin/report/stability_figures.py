@@ -115,7 +115,7 @@ def write_stability_output(
     Raises:
         OutputExistsError: When ``directory`` is not empty and ``force`` is off.
     """
-    from fcc_pin.experiments.reproduce import staged_output
+    from fcc_pin.experiments.output import staged_output
     from fcc_pin.experiments.stability.table import format_table
     from fcc_pin.report.plotting import save_figure
 

@@ -18,7 +18,8 @@ import math
 
 import numpy as np
 
-from fcc_pin.experiments.reproduce import PAPER, Reproduction
+from fcc_pin.experiments.paper import PAPER
+from fcc_pin.experiments.reproduce import Reproduction
 from fcc_pin.report.format import num, pct, table
 
 __all__ = ["PAPER_SAMPLES", "samuelson_bound", "std_improvement", "var_definition_section"]

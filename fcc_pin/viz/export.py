@@ -5,7 +5,7 @@
   network).
 * :func:`inline` / :func:`display_inline` show a viewer inside a notebook cell.
 * :func:`write_animations` writes the reproduction's pages, in a worker process when
-  given a pool.
+  given a :class:`~fcc_pin.runs.Session`.
 
 Angles are in rad, times in s, lengths in m.
 """
@@ -16,10 +16,10 @@ import contextlib
 import os
 import tempfile
 from collections.abc import Sequence
-from concurrent.futures import Executor
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from fcc_pin.runs import Job, Session
 from fcc_pin.viz.errors import VisualizationError
 from fcc_pin.viz.inputs import _result_robot, _result_series
 from fcc_pin.viz.scene import _draw_scene
@@ -213,7 +213,7 @@ def write_animations(
     reproduction: Any,
     directory: Path,
     controller: str = "fcc",
-    executor: Executor | None = None,
+    session: Session | None = None,
 ) -> list[Path]:
     """One offline HTML animation per scenario (``controller``'s run, desired as ghost).
 
@@ -221,13 +221,13 @@ def write_animations(
         reproduction: A :class:`~fcc_pin.experiments.reproduce.Reproduction`.
         directory: Output directory; the pages go into its ``animations/``.
         controller: Whose run to animate (the first one when absent).
-        executor: Writes the pages in one worker process (e.g. a process pool), which
+        session: Writes the pages in one of its worker processes (one job), which
             leaves this process free; ``None`` writes them here. The pages are the same.
 
     Returns:
         The HTML paths.
     """
     targets = animation_targets(reproduction, directory, controller)
-    if executor is None:
+    if session is None:
         return export_results_html(targets)
-    return executor.submit(export_results_html, targets).result()
+    return session.jobs([Job(export_results_html, (targets,))])[0]

@@ -31,7 +31,6 @@ import json
 import os
 import warnings
 from collections.abc import Callable, Iterator, Mapping
-from concurrent.futures import Executor
 from dataclasses import dataclass
 from typing import Any
 
@@ -39,11 +38,9 @@ import numpy as np
 
 from fcc_pin.config import config_from_dict
 from fcc_pin.errors import ConfigError, FccPinWarning
-from fcc_pin.experiments.reproduce import process_pool
+from fcc_pin.experiments.instability import CHATTER_LIMIT
 from fcc_pin.experiments.stability.bisection import Search
-from fcc_pin.experiments.studies.common import CHATTER_LIMIT
-from fcc_pin.experiments.sweep.engine import run_points
-from fcc_pin.experiments.sweep.outcome import RunOutcome
+from fcc_pin.runs import RunOutcome, Session
 
 __all__ = ["CHATTER_LIMIT", "Evaluator", "Point", "classify", "point_dict", "torque_rate"]
 
@@ -133,12 +130,13 @@ def classify(
 
 
 class Evaluator:
-    """Runs candidate points on the sweep engine and classifies them, with a cache.
+    """Runs candidate points on one run-layer session and classifies them, with a cache.
 
     Args:
         bases: ``"tdc"``/``"fcc"`` → nominal config dict.
         fixed_step: See :func:`point_dict`.
-        workers: Worker processes of :func:`~fcc_pin.experiments.sweep.engine.run_points`.
+        workers: Worker processes of the :class:`~fcc_pin.runs.Session` (``None``: one
+            per core; 1: this process).
         progress: Called with one-line messages.
     """
 
@@ -159,7 +157,7 @@ class Evaluator:
         self.runs = 0
         self.simulated_seconds = 0.0
         self.loop_seconds = 0.0
-        self._pool: Executor | None = None  # one pool for every round (start-up ~1.5 s/worker)
+        self._session: Session | None = None  # one for every round (start-up ~1.5 s/worker)
         for data in self.bases.values():
             config_from_dict(data)  # raises ConfigError on a bad nominal config
 
@@ -176,13 +174,10 @@ class Evaluator:
             return
         for data in todo.values():
             config_from_dict(data)  # a bad candidate is the caller's error: fail early
-        with quiet_runs():
-            if self._pool is None and self.workers != 1:
-                self._pool = process_pool(self.workers)
-            if self._pool is None:
-                outcomes = run_points(list(todo.values()), workers=1)
-            else:
-                outcomes = run_points(list(todo.values()), executor=self._pool)
+        with quiet_runs():  # the workers start inside it and inherit its filter
+            if self._session is None:
+                self._session = Session(self.workers)
+            outcomes = self._session.run(list(todo.values()))
         for (key, data), outcome in zip(todo.items(), outcomes, strict=True):
             self.outcomes[key] = (outcome, float(data["sim"]["period"]))
             self.runs += 1
@@ -190,10 +185,10 @@ class Evaluator:
             self.loop_seconds += float(outcome.wall_time)
 
     def close(self) -> None:
-        """Shut the worker pool down (the evaluator can still be used: it starts a new one)."""
-        if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
-            self._pool = None
+        """Close the session (the evaluator can still be used: it starts a new one)."""
+        if self._session is not None:
+            self._session.close(cancel=True)
+            self._session = None
 
     def _ensure_reference(self, extra: list[dict[str, Any]]) -> None:
         if self.reference_rate is not None or not self.chatter_test:

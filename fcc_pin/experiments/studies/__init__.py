@@ -24,19 +24,18 @@ when a command is clipped at the effort limit inside the metrics window, or when
 chattering mean|Δu| exceeds :data:`CHATTER_LIMIT` × TDC's in the same setting.
 Clipping only during the initial transient is reported but is not instability.
 
-All runs of all studies are submitted at once (longest first) to one executor, by
-default a 2-process spawn pool; duplicated configurations are simulated once
-(:mod:`~fcc_pin.experiments.studies.runner`). The full set is about 110 distinct runs
-of 20 s; the convergence study dominates (RK4 at 100 sub-steps ≈ 17 s per run) and
-the whole set takes a few minutes of wall time on two cores.
+All runs of all studies are submitted at once (longest first) to one
+:class:`~fcc_pin.runs.Session`, by default one of 2 worker processes; duplicated
+configurations are simulated once (:mod:`~fcc_pin.experiments.studies.runner`). The full
+set is about 110 distinct runs of 20 s; the convergence study dominates (RK4 at 100
+sub-steps ≈ 17 s per run) and the whole set takes a few minutes of wall time on two
+cores.
 """
 
 from __future__ import annotations
 
-import multiprocessing
 import time
 from collections.abc import Callable, Iterable
-from concurrent.futures import Executor, ProcessPoolExecutor
 from typing import Any
 
 from fcc_pin.config import RunConfig
@@ -54,8 +53,9 @@ from fcc_pin.experiments.studies.eta import (
     SPANS,
     SPANS_QUICK,
 )
-from fcc_pin.experiments.studies.runner import InlineExecutor, Runner, RunOutcome
+from fcc_pin.experiments.studies.runner import Runner, RunOutcome
 from fcc_pin.experiments.studies.study import Studies, Study
+from fcc_pin.runs import Session
 
 __all__ = [
     "CHATTER_LIMIT",
@@ -67,7 +67,6 @@ __all__ = [
     "SPANS",
     "SPANS_QUICK",
     "STUDY_KEYS",
-    "InlineExecutor",
     "RunOutcome",
     "Studies",
     "Study",
@@ -98,7 +97,7 @@ def _build(key: str, plan: dict[str, Any], outcomes: dict[str, RunOutcome]) -> S
 
 def run_studies(
     base_config: RunConfig | None = None,
-    executor: Executor | None = None,
+    session: Session | None = None,
     progress: Callable[[str], None] | None = None,
     quick: bool = False,
     studies: Iterable[str] = STUDY_KEYS,
@@ -111,16 +110,16 @@ def run_studies(
             default: the paper's setup). Its controller section supplies FCC's η,
             s_max and fuzzy sets when it is FCC (TDC always runs with defaults
             expanded from the shared TDE gains of the base).
-        executor: Where to run the simulations. ``None`` starts a spawn
-            :class:`~concurrent.futures.ProcessPoolExecutor` of ``max_workers`` and
-            shuts it down afterwards; a given executor is left running. Pass
-            :class:`InlineExecutor` to run everything in this process.
+        session: Where to run the simulations. ``None`` starts a
+            :class:`~fcc_pin.runs.Session` of ``max_workers`` processes and closes it
+            afterwards; a given session is left open. ``Session(workers=1)`` runs
+            everything in this process.
         progress: Called with a one-line message after each run.
         quick: Short runs (4 s, metrics over the last half reference period, 2 s), a
             coarse η grid, and a small convergence study (TDC in ``normal`` only, at
             5, 10 and 100 sub-steps), for tests.
         studies: Which of :data:`STUDY_KEYS` to run (always in report order).
-        max_workers: Pool size when ``executor`` is ``None``.
+        max_workers: Worker processes when ``session`` is ``None``.
 
     Returns:
         The studies with their tables, findings and checks.
@@ -128,7 +127,7 @@ def run_studies(
     Raises:
         ValueError: For a study key not in :data:`STUDY_KEYS`.
     """
-    from fcc_pin.experiments.reproduce import default_base_config
+    from fcc_pin.experiments.paper import default_base_config
 
     base_config = default_base_config() if base_config is None else base_config
     wanted = set(studies)
@@ -142,16 +141,11 @@ def run_studies(
     runner = Runner()
     plans = {key: _plan(runner, base, key, quick) for key in keys}
     started = time.perf_counter()
-    own = executor is None
-    if own:
-        executor = ProcessPoolExecutor(
-            max_workers=max_workers, mp_context=multiprocessing.get_context("spawn")
-        )
-    try:
-        runner.run(executor, progress)
-    finally:
-        if own:
-            executor.shutdown(wait=True, cancel_futures=True)
+    if session is None:
+        with Session(max_workers) as own:
+            runner.run(own, progress)
+    else:
+        runner.run(session, progress)
     wall = time.perf_counter() - started
     return Studies(
         studies={key: _build(key, plans[key], runner.outcomes) for key in keys},

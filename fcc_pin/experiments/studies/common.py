@@ -7,7 +7,9 @@ from collections.abc import Sequence
 from typing import Any
 
 from fcc_pin.config import RunConfig, apply_overrides, config_from_dict, config_to_dict
-from fcc_pin.experiments.studies.runner import RunOutcome
+from fcc_pin.experiments.instability import CHATTER_LIMIT
+from fcc_pin.experiments.paper import PAPER, SCENARIOS
+from fcc_pin.runs import RunOutcome
 
 __all__ = [
     "CHATTER_LIMIT",
@@ -23,17 +25,10 @@ __all__ = [
     "yes",
 ]
 
-CHATTER_LIMIT = 20.0
-"""A run whose mean|Δu| exceeds this multiple of TDC's (any joint) counts as unstable."""
+SCENARIO_LEVELS: dict[str, float] = SCENARIOS
+"""Scenario → Fv = Fc (:data:`fcc_pin.experiments.paper.SCENARIOS`)."""
 
-SCENARIO_LEVELS: dict[str, float] = {"none": 0.0, "normal": 50.0, "significant": 100.0}
-"""Scenario → Fv = Fc (the same as :data:`fcc_pin.experiments.reproduce.SCENARIOS`)."""
-
-PAPER_IMPROVEMENT: dict[str, list[float]] = {
-    "none": [86.198, 71.286],
-    "normal": [96.105, 96.376],
-    "significant": [97.885, 97.712],
-}
+PAPER_IMPROVEMENT: dict[str, list[float]] = PAPER["improvement_var_pct"]
 """The paper's FCC variance improvements (%) per scenario and joint."""
 
 N_JOINTS = 2

@@ -1,44 +1,18 @@
-"""Running the studies' simulations: executors, compact outcomes, deduplicating runner."""
+"""Collecting the studies' simulations and running them on one session."""
 
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Mapping
-from concurrent.futures import Executor, Future
+from collections.abc import Callable
 from typing import Any
 
-from fcc_pin.experiments.sweep.outcome import RunOutcome  # re-exported for the studies
+from fcc_pin.runs import RunOutcome, Session
 
-__all__ = ["InlineExecutor", "RunOutcome", "Runner", "job_cost"]
-
-class InlineExecutor(Executor):
-    """An :class:`~concurrent.futures.Executor` that runs each task at submission.
-
-    Useful on one core, under a debugger, or where spawning processes is not allowed.
-    """
-
-    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future:
-        """Run ``fn(*args, **kwargs)`` now and return its completed future."""
-        future: Future = Future()
-        try:
-            future.set_result(fn(*args, **kwargs))
-        except BaseException as exc:  # noqa: BLE001 - delivered through the future
-            future.set_exception(exc)
-        return future
-
-
-def job_cost(data: Mapping[str, Any]) -> float:
-    """Relative cost of a job (the sweep engine's ``run_cost``, rescaled).
-
-    A 20-s semi-implicit-Euler run at 10 sub-steps costs 20.
-    """
-    from fcc_pin.experiments.sweep.engine import PERIOD_OVERHEAD, run_cost
-
-    return run_cost(data) * 1e-3 / (PERIOD_OVERHEAD + 10.0)
+__all__ = ["RunOutcome", "Runner"]
 
 
 class Runner:
-    """Collects configurations, deduplicates them and runs them on one executor.
+    """Collects the studies' configurations and runs them on one session.
 
     Attributes:
         jobs: Job key (the sorted JSON of the config dict) → config dict.
@@ -59,24 +33,20 @@ class Runner:
             self.labels[key] = label
         return key
 
-    def run(self, executor: Executor, progress: Callable[[str], None] | None) -> None:
-        """Run every job on ``executor`` in batches of the sweep engine.
+    def run(self, session: Session, progress: Callable[[str], None] | None) -> None:
+        """Run every job on ``session`` (batches of similar runs, longest first).
 
-        :func:`~fcc_pin.experiments.sweep.engine.run_points` cuts the jobs into batches
-        of similar runs, the most expensive first, and each batch runs in lockstep in one
-        worker; every outcome is bit for bit the run's alone.
+        Every outcome is bit for bit the run's alone; configurations that are equal once
+        typed run once (:meth:`~fcc_pin.runs.Session.run`).
 
         Args:
-            executor: Where the batches run (its ``_max_workers``, when it has one, sets
-                how finely the jobs are cut).
+            session: Where the batches run.
             progress: Called with a one-line message after each finished batch.
 
         Raises:
             RuntimeError: When a run fails other than by diverging (a study built a
                 config that is not valid: a bug, never a result).
         """
-        from fcc_pin.experiments.sweep.engine import run_points
-
         keys = list(self.jobs)
 
         def finished(batch: list[int], outcomes: list[RunOutcome]) -> None:
@@ -88,7 +58,7 @@ class Runner:
                 progress(f"[{len(self.outcomes)}/{len(keys)}] study runs: a batch of "
                          f"{len(batch)} ({first} …), {diverged} diverged")  # fmt: skip
 
-        outcomes = run_points([self.jobs[k] for k in keys], executor=executor, on_batch=finished)
+        outcomes = session.run([self.jobs[k] for k in keys], on_batch=finished)
         for key, outcome in zip(keys, outcomes, strict=True):
             if outcome.status == "error":
                 raise RuntimeError(f"study run {self.labels[key]}: {outcome.error}")

@@ -1,10 +1,8 @@
 """Sweeps at scale: many runs in batches, locally or on a Dask cluster, stored resumably.
 
-- :mod:`~fcc_pin.experiments.sweep.outcome`: :class:`RunOutcome`, the compact result of
-  one run, and :func:`outcome_from`.
-- :mod:`~fcc_pin.experiments.sweep.engine`: :func:`run_points`, the batch runner (local
-  processes or Dask); :mod:`~fcc_pin.experiments.sweep.worker` is what a worker runs,
-  :mod:`~fcc_pin.experiments.sweep.cluster` the Dask side.
+The runs themselves go through the run layer (:class:`fcc_pin.runs.Session`: batches
+on local processes or Dask, outcomes as :class:`fcc_pin.runs.RunOutcome`).
+
 - :mod:`~fcc_pin.experiments.sweep.spec`: :class:`SweepSpec` (``--grid``, ``--random``,
   ``--lhs``, ``--seeds``), :func:`build_spec` and :func:`expand`; the seeded draws are in
   :mod:`~fcc_pin.experiments.sweep.sampling`.
@@ -24,9 +22,6 @@ Example::
     print(sweep.summary())
 """
 
-from fcc_pin.experiments.sweep.cluster import connect
-from fcc_pin.experiments.sweep.engine import run_points
-from fcc_pin.experiments.sweep.outcome import RunOutcome, outcome_from
 from fcc_pin.experiments.sweep.progress import ProgressBar
 from fcc_pin.experiments.sweep.run import SweepRun, run_sweep
 from fcc_pin.experiments.sweep.spec import Point, SweepSpec, build_spec, expand
@@ -35,16 +30,12 @@ from fcc_pin.experiments.sweep.table import check_metric, metric_label, metric_v
 __all__ = [
     "Point",
     "ProgressBar",
-    "RunOutcome",
     "SweepRun",
     "SweepSpec",
     "build_spec",
     "check_metric",
-    "connect",
     "expand",
     "metric_label",
     "metric_value",
-    "outcome_from",
-    "run_points",
     "run_sweep",
 ]

@@ -10,11 +10,9 @@ from pathlib import Path
 from typing import Any
 
 from fcc_pin.config import RunConfig
-from fcc_pin.experiments.sweep.cluster import connect
-from fcc_pin.experiments.sweep.engine import check_options, run_points
-from fcc_pin.experiments.sweep.outcome import STATUSES, RunOutcome
 from fcc_pin.experiments.sweep.spec import Point, SweepSpec, expand
 from fcc_pin.experiments.sweep.store import SweepStore, sweep_header
+from fcc_pin.runs import STATUSES, RunOutcome, Session, check_options
 
 __all__ = ["SweepRun", "run_sweep"]
 
@@ -103,7 +101,7 @@ def run_sweep(
     started = time.perf_counter()
     check_options(workers=workers, client=client, scheduler=scheduler, batch_size=batch_size)
     points = expand(spec, base)
-    with connect(client, scheduler) as dask_client:
+    with Session(workers, client=client, scheduler=scheduler) as session:
         store = SweepStore.open(out, sweep_header(spec, base, points), force=force)
         outcomes = store.load()
         todo = [p for p in points if p.index not in outcomes]
@@ -116,10 +114,8 @@ def run_sweep(
             outcomes.update(pairs)
 
         try:
-            run_points(
+            session.run(
                 [p.config for p in todo],
-                workers=workers,
-                client=dask_client,
                 batch_size=batch_size,
                 progress=progress,
                 on_batch=on_batch,

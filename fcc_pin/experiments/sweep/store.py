@@ -23,9 +23,9 @@ from typing import Any
 from fcc_pin import __version__
 from fcc_pin.config import RunConfig, config_to_dict
 from fcc_pin.errors import ConfigError
-from fcc_pin.experiments.sweep.outcome import RunOutcome
 from fcc_pin.experiments.sweep.spec import Point, SweepSpec
 from fcc_pin.experiments.sweep.table import table_rows
+from fcc_pin.runs.outcome import RunOutcome
 
 __all__ = [
     "FORMAT",

@@ -17,8 +17,8 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from fcc_pin.errors import ConfigError
-from fcc_pin.experiments.sweep.outcome import RunOutcome
 from fcc_pin.experiments.sweep.spec import SEED_KEY, Point, SweepSpec
+from fcc_pin.runs.outcome import RunOutcome
 
 __all__ = [
     "METRICS",

@@ -1,8 +1,10 @@
-"""The compact, picklable outcome of one run: metrics, saturation, status and config.
+"""The one outcome type of a run: metrics, saturation, status, config, optional series.
 
-A :class:`RunOutcome` is what crosses process (and Dask) boundaries and what a sweep
-stores, one JSON line per point: no time series, only the numbers a table or a figure
-needs, the run's status and the configuration that produced it.
+A :class:`RunOutcome` is what crosses process (and Dask) boundaries, what every caller
+of the run layer gets back and what a sweep stores, one JSON line per point: the
+numbers a table or a figure needs, the run's status (or its failure and message), the
+configuration that produced it and, when asked for, the run's full
+:class:`~fcc_pin.loop.result.Result` (time series; never written to JSON).
 """
 
 from __future__ import annotations
@@ -18,7 +20,8 @@ import numpy as np
 
 from fcc_pin.config import RunConfig, config_to_dict
 from fcc_pin.errors import FccPinError, SimulationDivergedError
-from fcc_pin.experiments.metrics import Metrics, compute_metrics, window_slice
+from fcc_pin.loop.result import Result
+from fcc_pin.runs.metrics import Metrics, compute_metrics, window_slice
 
 __all__ = ["STATUSES", "RunOutcome", "Status", "error_message", "outcome_from"]
 
@@ -30,7 +33,7 @@ STATUSES: tuple[Status, ...] = ("ok", "diverged", "error")
 
 @dataclass(frozen=True)
 class RunOutcome:
-    """Compact outcome of one run (no time series).
+    """Outcome of one run: its metrics and status, and its time series when kept.
 
     Attributes:
         metrics: Metrics over the metrics window, ``None`` when the run diverged or
@@ -49,6 +52,9 @@ class RunOutcome:
         config: The run's configuration as a nested dict: the resolved one
             (``result.config``, with M̄ and the reference fitted) for a finished run,
             the input one for a failure.
+        result: The run's full result (time series), kept only when the caller asked
+            for it (``keep_results``); ``None`` otherwise and for a failure. Not part
+            of equality, ``repr`` or :meth:`to_json`.
     """
 
     metrics: Metrics | None
@@ -61,6 +67,7 @@ class RunOutcome:
     status: Status | None = None
     error: str = ""
     config: dict[str, Any] = field(default_factory=dict)
+    result: Result | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         if self.status is None:
@@ -84,9 +91,23 @@ class RunOutcome:
         """The divergence or error message (``""`` for a finished run)."""
         return self.message or self.error
 
+    def raise_failure(self) -> None:
+        """Raise the run's failure as :func:`~fcc_pin.loop.simulation.simulate` would.
+
+        Raises:
+            SimulationDivergedError: For a diverged run (time and message kept; the
+                joint is not kept and reads -1).
+            FccPinError: For any other failure, with its one-line message.
+        """
+        if self.status == "diverged":
+            raise SimulationDivergedError(self.message, float(self.diverged_at or 0.0), -1)
+        if self.status == "error":
+            raise FccPinError(self.error)
+
     def to_json(self) -> dict[str, Any]:
-        """A JSON-serialisable dict (non-finite floats become ``None``)."""
+        """A JSON-serialisable dict (non-finite floats become ``None``; no ``result``)."""
         data = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        data.pop("result")
         data["metrics"] = None if self.metrics is None else _finite(self.metrics.to_dict())
         data["saturation"] = list(self.saturation)
         data["window_saturation"] = list(self.window_saturation)
@@ -149,7 +170,11 @@ def _config_dict(config: RunConfig | Mapping[str, Any] | None) -> dict[str, Any]
     return dict(config)
 
 
-def outcome_from(outcome_or_error: Any, config: RunConfig | Mapping[str, Any] | None) -> RunOutcome:
+def outcome_from(
+    outcome_or_error: Any,
+    config: RunConfig | Mapping[str, Any] | None,
+    keep_result: bool = False,
+) -> RunOutcome:
     """The compact outcome of one run from its result or the exception it stopped with.
 
     Args:
@@ -158,6 +183,7 @@ def outcome_from(outcome_or_error: Any, config: RunConfig | Mapping[str, Any] | 
             unexpected one).
         config: The run's input configuration (a config or its dict); stored for a
             failure. A finished run stores its resolved ``result.config`` instead.
+        keep_result: Keep the full result in :attr:`RunOutcome.result`.
 
     Returns:
         Status ``"ok"`` with metrics and saturation counts; ``"diverged"`` with the time
@@ -197,4 +223,5 @@ def outcome_from(outcome_or_error: Any, config: RunConfig | Mapping[str, Any] | 
         wall_time=float(result.wall_time),
         status="ok",
         config=config_to_dict(result.config),
+        result=result if keep_result else None,
     )

@@ -1,4 +1,4 @@
-"""Running a sweep's batches on a Dask cluster (the optional ``dask`` extra).
+"""Running batches on a Dask cluster (the optional ``dask`` extra).
 
 :func:`connect` gives the client (a given ``distributed.Client``, or one connected to a
 scheduler address); :func:`run_dask` submits every batch with ``pure=False`` and
@@ -10,25 +10,15 @@ error.
 from __future__ import annotations
 
 import re
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from typing import Any, Protocol
+from typing import Any
 
 from fcc_pin.errors import ConfigError
-from fcc_pin.experiments.sweep.outcome import RunOutcome, error_message
-from fcc_pin.experiments.sweep.worker import run_batch
+from fcc_pin.runs.local import BatchSink, Task
+from fcc_pin.runs.outcome import error_message
 
-__all__ = ["BatchSink", "check_scheduler", "connect", "dask_threads", "run_dask"]
-
-
-class BatchSink(Protocol):
-    """Where finished batches go (the engine's collector)."""
-
-    def finish(self, indices: list[int], outcomes: list[RunOutcome]) -> None:
-        """Record a finished batch."""
-
-    def fail(self, indices: list[int], datas: Sequence[Mapping[str, Any]], text: str) -> None:
-        """Record every run of a batch as an error with message ``text``."""
+__all__ = ["check_scheduler", "connect", "dask_threads", "run_dask"]
 
 
 _SCHEDULER = re.compile(r"^(tcp|tls)://(\[[0-9a-fA-F:.]+\]|[A-Za-z0-9_.-]+):(\d{1,5})$")
@@ -91,14 +81,23 @@ def dask_threads(client: Any) -> int:
 
 
 def run_dask(
-    client: Any, datas: list[dict[str, Any]], batches: list[list[int]], sink: BatchSink
+    client: Any,
+    items: Sequence[Any],
+    batches: list[list[int]],
+    sink: BatchSink,
+    task: Task,
+    extra: tuple[Any, ...] = (),
 ) -> None:
-    """Run the batches on a Dask cluster; a failed batch is retried as single runs."""
+    """Run ``task([items[i] for i in batch], *extra)`` per batch on a Dask cluster.
+
+    A failed batch is retried as single runs; a single run that fails again is recorded
+    as a failure with its message.
+    """
     from distributed import as_completed
 
     futures: dict[Any, tuple[list[int], bool]] = {}
     for batch in batches:
-        future = client.submit(run_batch, [datas[i] for i in batch], pure=False)
+        future = client.submit(task, [items[i] for i in batch], *extra, pure=False)
         futures[future] = (batch, False)
     pending = as_completed(list(futures), loop=client.loop)
     try:
@@ -108,10 +107,10 @@ def run_dask(
                 outcomes = future.result()
             except Exception as exc:  # noqa: BLE001 - a killed worker or a lost result
                 if single:
-                    sink.fail(batch, datas, f"worker failed: {error_message(exc)}")
+                    sink.fail(batch, f"worker failed: {error_message(exc)}")
                 else:
                     for i in batch:
-                        retry = client.submit(run_batch, [datas[i]], pure=False)
+                        retry = client.submit(task, [items[i]], *extra, pure=False)
                         futures[retry] = ([i], True)
                         pending.add(retry)
                 continue

@@ -1,0 +1,182 @@
+"""The commands as library functions: :func:`reproduce` and :func:`robustness`.
+
+Each writes one output directory atomically (into a staging sibling that replaces
+``out`` only when everything succeeded) and returns what it computed; the command line
+only parses its arguments, calls one of these and prints.
+
+Example::
+
+    import fcc_pin
+
+    reproduction = fcc_pin.reproduce(out="results", workers=2)
+    print(reproduction.improvements()["normal"]["fcc"])
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Callable
+
+from fcc_pin.config import RunConfig
+from fcc_pin.experiments.output import staged_output
+from fcc_pin.experiments.paper import default_base_config
+from fcc_pin.experiments.reproduce import (
+    Reproduction,
+    reproduction_configs,
+    reproduction_from,
+    run_progress,
+    write_reproduction,
+)
+from fcc_pin.experiments.robustness import Robustness
+from fcc_pin.runs import Job, Session
+
+__all__ = ["reproduce", "robustness"]
+
+Progress = Callable[[str], None]
+"""Called with one-line progress messages."""
+
+
+def reproduce(
+    config: RunConfig | None = None,
+    out: str | os.PathLike[str] = "results",
+    studies: bool = False,
+    *,
+    quick: bool = False,
+    force: bool = False,
+    workers: int | None = None,
+    progress: Progress | None = None,
+) -> Reproduction:
+    """Reproduce the paper's Section 4 into ``out``: runs, figures, animations, report.
+
+    The paper's runs, the transients and the sub-step check run as lockstep batches in
+    one submission to one :class:`~fcc_pin.runs.Session`; the same workers then draw the
+    figures and animations, longest first, and write the runs, while this process checks
+    the model and writes the JSON files. ``out`` then holds ``report.html``,
+    ``report.md``, ``results.json``, ``table.txt``, ``config.json``,
+    ``transients.json``, ``substep_check.json`` (and ``studies.json``), ``figures/``,
+    ``animations/`` and ``runs/<scenario>/<controller>/``.
+
+    Args:
+        config: The base configuration (default: the paper's setup).
+        out: Output directory; replaced only when everything succeeded.
+        studies: Also run the open-choice studies (η, integrator, convergence, q̈
+            source, start): a few minutes.
+        quick: Shorter studies.
+        force: Replace an existing, non-empty ``out``.
+        workers: Worker processes (``None``: one per core; 1: this process only).
+        progress: Called with one-line progress messages.
+
+    Returns:
+        The reproduction (metrics and results of every (scenario, controller) run).
+
+    Raises:
+        OutputExistsError: When ``out`` is not empty and ``force`` is off.
+        FccPinError: A run's failure (divergence, bad config).
+    """
+    from fcc_pin.experiments import substep_check
+    from fcc_pin.experiments.studies import run_studies
+    from fcc_pin.experiments.transient import transient_configs, transients_from
+    from fcc_pin.model.check import check_model
+    from fcc_pin.report import write_report
+    from fcc_pin.report.render import figure_jobs
+    from fcc_pin.viz.export import animation_targets, export_results_html
+
+    say = progress if progress is not None else (lambda _message: None)
+    base = default_base_config() if config is None else config
+    with staged_output(out, force) as staging:
+        started = time.perf_counter()
+        timings: dict[str, float] = {}
+        say(f"reproducing Sun, Liang & Wan (2023), Section 4 → {out}/")
+        with Session(workers) as session:
+            # One submission: the paper's runs, the transients and the sub-step check run
+            # as lockstep batches on every core, with no barrier between them.
+            paper = reproduction_configs(base)
+            starts = transient_configs(base, reused=paper)
+            fine = substep_check.plan(base)
+            configs = {**{("paper", *k): c for k, c in paper.items()},
+                       **{("transient", *k): c for k, c in starts.items()},
+                       **{("sub-step check", *k): c for k, c in fine.items()}}  # fmt: skip
+            results = session.results(configs, run_progress(progress, len(configs)))
+            part = {name: {k[1:]: r for k, r in results.items() if k[0] == name}
+                    for name in ("paper", "transient", "sub-step check")}  # fmt: skip
+            reproduction = reproduction_from(base, part["paper"])
+            transients = transients_from(base, part["transient"], reproduction)
+            check = substep_check.build(base, reproduction, part["sub-step check"])
+            timings["paper runs, transients and sub-step check (s)"] = time.perf_counter() - started
+            found = None
+            if studies:
+                say("measuring what the paper leaves open (η, integrator, q̈ source, start)")
+                mark = time.perf_counter()
+                found = run_studies(base, session=session, progress=progress, quick=quick)
+                timings["studies (s)"] = time.perf_counter() - mark
+            # The workers draw the figures and the animations (one job: the viewer's
+            # imports once), longest first, then write the runs; meanwhile this process
+            # checks the model and writes the JSON files.
+            say("drawing the figures and animations, writing the runs")
+            mark = time.perf_counter()
+            jobs = figure_jobs(reproduction, staging / "figures", found, transients)
+            pages = Job(export_results_html, (animation_targets(reproduction, staging),), 1.5)
+            outputs = session.start([pages, *jobs])
+            model_check = check_model()
+            (staging / "transients.json").write_text(
+                json.dumps(transients.to_json(), indent=2) + "\n"
+            )
+            (staging / "substep_check.json").write_text(
+                json.dumps(check.to_json(), indent=2) + "\n"
+            )
+            if found is not None:
+                (staging / "studies.json").write_text(json.dumps(found.to_json(), indent=2) + "\n")
+            write_reproduction(reproduction, staging, session=session)
+            figures = [path for paths in outputs()[1:] for path in paths]
+            timings["figures and animations (s)"] = time.perf_counter() - mark
+        timings["total (s)"] = time.perf_counter() - started
+        write_report(
+            reproduction,
+            found,
+            model_check,
+            staging,
+            figures,
+            timings=timings,
+            transients=transients,
+            substep_check=check,
+        )
+        say(f"wrote {len(figures)} figures, report.md/html, one HTML animation per scenario")
+    return reproduction
+
+
+def robustness(
+    config: RunConfig | None = None,
+    out: str | os.PathLike[str] = "robustness",
+    *,
+    force: bool = False,
+    workers: int | None = None,
+    progress: Progress | None = None,
+) -> Robustness:
+    """The robustness study (normal friction + one change per case) into ``out``.
+
+    Writes ``robustness.json``, ``table.txt`` and the figures.
+
+    Args:
+        config: The base configuration (default: the paper's setup).
+        out: Output directory; replaced only when everything succeeded.
+        force: Replace an existing, non-empty ``out``.
+        workers: Worker processes (``None``: one per core; 1: this process only).
+        progress: Called with one-line progress messages.
+
+    Raises:
+        OutputExistsError: When ``out`` is not empty and ``force`` is off.
+    """
+    from fcc_pin.experiments.robustness import run_robustness, write_robustness
+    from fcc_pin.report.robustness_figures import write_robustness_figures
+
+    base = default_base_config() if config is None else config
+    with staged_output(out, force) as staging:
+        if progress is not None:
+            progress(f"robustness study (normal friction + one change per case) → {out}/")
+        with Session(workers) as session:
+            study = run_robustness(base, session=session, progress=progress)
+        write_robustness(study, staging)
+        write_robustness_figures(study, staging)
+    return study
