@@ -239,12 +239,12 @@ def test_existing_output_directory_is_refused_then_replaced_with_force(tmp_path,
 
 
 def test_interrupted_run_leaves_no_half_written_output(tmp_path, monkeypatch, capsys):
-    import fcc_pin.experiments.reproduce as reproduce
+    import fcc_pin.pipeline as pipeline
 
     def explode(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(reproduce, "write_reproduction", explode)
+    monkeypatch.setattr(pipeline, "write_reproduction", explode)
     out = tmp_path / "out"
     code = main(["reproduce", "--out", str(out), "--jobs", "1", "--set", "sim.duration=2",
                  "--set", "metrics.window_periods=0.25"])  # fmt: skip
