@@ -23,9 +23,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from fcc_pin.config import replace
-from fcc_pin.experiments.metrics import compute_metrics, improvement
 from fcc_pin.experiments.paper import SCENARIOS, default_base_config, scenario_config
-from fcc_pin.loop.simulation import simulate
+from fcc_pin.runs import Session
+from fcc_pin.runs.metrics import improvement
 
 ENGINES = ("pinocchio", "mujoco")
 CONTROLLERS = ("tdc", "fcc")
@@ -55,24 +55,36 @@ class EngineRow:
         return self.rms["mujoco"] - self.rms["pinocchio"]
 
 
-def compare_engines(duration: float | None = None) -> list[EngineRow]:
+def compare_engines(
+    duration: float | None = None, session: Session | None = None
+) -> list[EngineRow]:
     """Run TDC and FCC on both engines in the three scenarios.
 
     Args:
         duration: Simulated time (s); ``None`` is the paper's 20 s.
+        session: Where the runs go; ``None`` runs them in this process.
+
+    Raises:
+        FccPinError: A run's failure, as ``simulate`` raises it.
     """
     base = default_base_config()
     if duration is not None:
         base = replace(base, **{"sim.duration": duration})
-    metrics = {}
+    configs = {
+        (engine, scenario, name): replace(
+            scenario_config(base, scenario, name), **{"plant.engine": engine}
+        )
+        for engine in ENGINES
+        for scenario in SCENARIOS
+        for name in CONTROLLERS
+    }
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        for engine in ENGINES:
-            for scenario in SCENARIOS:
-                for name in CONTROLLERS:
-                    config = replace(scenario_config(base, scenario, name),
-                                     **{"plant.engine": engine})  # fmt: skip
-                    metrics[engine, scenario, name] = compute_metrics(simulate(config))
+        outcomes = (Session(workers=1) if session is None else session).run_keyed(configs)
+    metrics = {}
+    for key, outcome in outcomes.items():
+        outcome.raise_failure()
+        metrics[key] = outcome.metrics
     rows = []
     for scenario in SCENARIOS:
         for name in CONTROLLERS:
