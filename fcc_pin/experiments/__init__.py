@@ -1,9 +1,12 @@
-"""Experiments on top of the loop: metrics, the paper's reproduction, studies, robustness.
+"""Experiments on top of the run layer: the paper's reproduction, studies, robustness.
 
-Fourth stage of the data path: everything here runs :func:`fcc_pin.simulate` and
-measures; the report and the CLI read what it returns.
+Fifth stage of the data path: everything here builds configs, runs them with
+:func:`fcc_pin.simulate` or on a :class:`fcc_pin.runs.Session`, and measures; the
+paper's published numbers and scenarios are in :mod:`~fcc_pin.experiments.paper`; the
+report, :mod:`fcc_pin.pipeline` and the CLI read what it returns. The metrics live in
+:mod:`fcc_pin.runs.metrics` (every run's outcome carries them) and are re-exported here.
 """
 
-from fcc_pin.experiments.metrics import Metrics, compute_metrics, improvement
+from fcc_pin.runs.metrics import Metrics, compute_metrics, improvement
 
 __all__ = ["Metrics", "compute_metrics", "improvement"]

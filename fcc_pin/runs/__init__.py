@@ -1,8 +1,8 @@
 """The run layer: the one place that runs many simulations (and creates pools).
 
-Between the loop and the experiments: a :class:`Session` plans configs into batches of
-similar runs (:mod:`~fcc_pin.runs.plan`), deduplicates identical typed configs by a
-stable hash, and runs the batches on the lockstep engine
+Fourth stage of the data path, between the loop and the experiments: a
+:class:`Session` plans configs into batches of similar runs (:mod:`~fcc_pin.runs.plan`),
+deduplicates identical typed configs by a stable hash, and runs the batches on the lockstep engine
 (:func:`~fcc_pin.loop.batch.simulate_batch`) in this process, on local spawn workers
 (:mod:`~fcc_pin.runs.local`, a lost worker's batch retried) or on a Dask cluster
 (:mod:`~fcc_pin.runs.cluster`). Every run comes back as one :class:`RunOutcome`
