@@ -30,7 +30,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         studies=args.studies and not args.no_studies,
         quick=args.quick,
         force=args.force,
-        workers=args.jobs,
+        workers=args.jobs or None,  # --jobs 0: every core, as before
         progress=_progress,
     )
     print(format_table(reproduction))
@@ -104,7 +104,8 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
 
     started = time.perf_counter()
     base = load_config(args.config, args.set)
-    study = robustness(base, args.out, force=args.force, workers=args.jobs, progress=_progress)
+    workers = args.jobs or None  # --jobs 0: every core, as before
+    study = robustness(base, args.out, force=args.force, workers=workers, progress=_progress)
     print(format_table(study))
     print(f"\nwrote {args.out}/robustness.json, table.txt and figures in "
           f"{time.perf_counter() - started:.1f} s")  # fmt: skip
