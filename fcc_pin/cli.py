@@ -113,8 +113,8 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from fcc_pin.experiments.sweep import ProgressBar, build_spec, check_metric, run_sweep
-    from fcc_pin.report.sweep_figures import write_sweep_figures
+    from fcc_pin.experiments.sweep import ProgressBar, build_spec
+    from fcc_pin.pipeline import sweep
 
     base = load_config(args.config, args.set)
     spec = build_spec(
@@ -126,7 +126,6 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         sample_seed=args.sample_seed,
         seeds=args.seeds,
     )
-    check_metric(args.metric)
     bar = ProgressBar()
     where = args.scheduler or (f"{args.workers} local workers" if args.workers else "local workers")
 
@@ -138,10 +137,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         )
 
     try:
-        run = run_sweep(
+        run, figures = sweep(
             spec,
             base,
             args.out,
+            metric=args.metric,
             force=args.force,
             workers=args.workers,
             scheduler=args.scheduler,
@@ -151,7 +151,6 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         )
     finally:
         bar.close()
-    figures = write_sweep_figures(run, f"{args.out}/figures", metric=args.metric)
     print(run.summary())
     for path in figures:
         print(f"wrote {path}")
@@ -159,16 +158,13 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_stability(args: argparse.Namespace) -> int:
-    from fcc_pin.experiments.stability import format_table, run_stability, settings_from
-    from fcc_pin.report.stability_figures import check_output, write_stability_output
+    from fcc_pin.experiments.stability import format_table, settings_from
+    from fcc_pin.pipeline import stability
 
     settings = settings_from(args.duration, args.rtol, args.s_max, args.workers)
     base = load_config(args.config, args.set)
-    if args.out:
-        check_output(args.out, args.force)  # refuse before minutes of runs, not after
-    report = run_stability(base, settings, region=bool(args.out),
-                           progress=None if args.json else _progress)  # fmt: skip
-    paths = write_stability_output(report, args.out, args.force) if args.out else []
+    report, paths = stability(base, settings, args.out, force=args.force,
+                              progress=None if args.json else _progress)  # fmt: skip
     if args.json:
         print(json.dumps(report.to_json(), indent=2))
         return 0

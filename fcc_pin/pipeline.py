@@ -1,8 +1,9 @@
-"""The commands as library functions: :func:`reproduce` and :func:`robustness`.
+"""The commands as library functions: reproduce, robustness, sweep, stability.
 
-Each writes one output directory atomically (into a staging sibling that replaces
-``out`` only when everything succeeded) and returns what it computed; the command line
-only parses its arguments, calls one of these and prints.
+:func:`reproduce`, :func:`robustness`, :func:`sweep` and :func:`stability` each write
+one output directory atomically (into a staging sibling that replaces ``out`` only when
+everything succeeded; a sweep's directory is resumable instead) and return what they
+computed; the command line only parses its arguments, calls one of these and prints.
 
 Example::
 
@@ -18,6 +19,8 @@ import json
 import os
 import time
 from collections.abc import Callable
+from pathlib import Path
+from typing import Any
 
 from fcc_pin.config import RunConfig
 from fcc_pin.experiments.output import staged_output
@@ -32,7 +35,7 @@ from fcc_pin.experiments.reproduce import (
 from fcc_pin.experiments.robustness import Robustness
 from fcc_pin.runs import Job, Session
 
-__all__ = ["reproduce", "robustness"]
+__all__ = ["reproduce", "robustness", "stability", "sweep"]
 
 Progress = Callable[[str], None]
 """Called with one-line progress messages."""
@@ -180,3 +183,84 @@ def robustness(
         write_robustness(study, staging)
         write_robustness_figures(study, staging)
     return study
+
+
+def sweep(
+    spec: Any,
+    config: RunConfig,
+    out: str | os.PathLike[str],
+    *,
+    metric: str = "RMS",
+    force: bool = False,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    client: Any = None,
+    batch_size: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    on_start: Callable[[int, int], None] | None = None,
+) -> tuple[Any, list[Path]]:
+    """Run a sweep into ``out`` (resumably) and draw its figure.
+
+    Args:
+        spec: A :class:`~fcc_pin.experiments.sweep.SweepSpec`.
+        config: The base configuration.
+        out: The sweep's directory (``sweep.csv``, ``results.jsonl``, ``figures/``).
+        metric: What the figure colours (see :func:`~fcc_pin.experiments.sweep.check_metric`).
+        force: Start over in a directory of another sweep.
+        workers: Local worker processes (``None``: one per core).
+        scheduler: A Dask scheduler address ``tcp://host:port`` to run on.
+        client: A ``distributed.Client`` to run on.
+        batch_size: Most runs per batch (``None``: automatic).
+        progress: ``progress(done, total)`` over the points run now.
+        on_start: ``on_start(to_run, already_done)`` once the directory is read.
+
+    Returns:
+        (the :class:`~fcc_pin.experiments.sweep.SweepRun`, the figure paths).
+
+    Raises:
+        ConfigError: For a bad metric, a directory of another sweep, bad options or a
+            scheduler that does not answer.
+    """
+    from fcc_pin.experiments.sweep import check_metric, run_sweep
+    from fcc_pin.report.sweep_figures import write_sweep_figures
+
+    check_metric(metric)
+    run = run_sweep(spec, config, out, force=force, workers=workers, client=client,
+                    scheduler=scheduler, batch_size=batch_size, progress=progress,
+                    on_start=on_start)  # fmt: skip
+    return run, write_sweep_figures(run, Path(out) / "figures", metric=metric)
+
+
+def stability(
+    config: RunConfig,
+    settings: Any = None,
+    out: str | os.PathLike[str] | None = None,
+    *,
+    force: bool = False,
+    progress: Progress | None = None,
+) -> tuple[Any, list[Path]]:
+    """The stability boundaries of TDC and FCC, written into ``out`` when given.
+
+    Args:
+        config: The base configuration.
+        settings: A :class:`~fcc_pin.experiments.stability.StabilitySettings`.
+        out: Where to write ``stability.json``, ``table.txt`` and the (η, L) figure (its
+            grid is only run then); ``None`` writes nothing.
+        force: Replace an existing, non-empty ``out``.
+        progress: Called with one-line progress messages.
+
+    Returns:
+        (the :class:`~fcc_pin.experiments.stability.boundaries.StabilityReport`, the
+        paths written).
+
+    Raises:
+        OutputExistsError: When ``out`` is not empty and ``force`` is off (checked
+            before any run).
+    """
+    from fcc_pin.experiments.stability import run_stability
+    from fcc_pin.report.stability_figures import check_output, write_stability_output
+
+    if out:
+        check_output(out, force)  # refuse before minutes of runs, not after
+    report = run_stability(config, settings, region=bool(out), progress=progress)
+    return report, (write_stability_output(report, out, force) if out else [])
