@@ -1,6 +1,6 @@
 """``fcc-pin stability``: TDC's and FCC's stability boundaries, simulated and predicted.
 
-For the given config (any arm) this measures, by K-section on the sweep engine
+For the given config (any arm) this measures, by K-section on the run layer
 (:mod:`~fcc_pin.experiments.stability.bisection`, criterion in
 :mod:`~fcc_pin.experiments.stability.simulated`):
 
