@@ -18,8 +18,8 @@ from typing import Any
 
 from fcc_pin.config import RunConfig
 from fcc_pin.errors import ConfigError
-from fcc_pin.experiments.sweep.outcome import RunOutcome
 from fcc_pin.experiments.sweep.spec import SEED_KEY, Point, SweepSpec
+from fcc_pin.runs.outcome import RunOutcome
 
 __all__ = [
     "METRICS",
