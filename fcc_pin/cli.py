@@ -19,7 +19,10 @@ def _progress(message: str) -> None:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
     from fcc_pin.experiments import substep_check
+    from fcc_pin.experiments.analysis import analyse
     from fcc_pin.experiments.reproduce import (
         Job,
         format_table,
@@ -73,7 +76,9 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
             # model and writes the JSON files.
             _progress("drawing the figures and animations, writing the runs")
             mark = time.perf_counter()
-            jobs = figure_jobs(reproduction, staging / "figures", studies, transients)
+            findings = analyse(reproduction, transients=transients, studies=studies,
+                               substep_check=check)  # fmt: skip
+            jobs = [Job(*job) for job in figure_jobs(findings, staging / "figures")]
             pages = Job(export_results_html, (animation_targets(reproduction, staging),), 1.5)
             outputs = start_jobs([pages, *jobs], pool)
             model_check = check_model()
@@ -91,16 +96,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
             figures = [path for paths in outputs()[1:] for path in paths]
             timings["figures and animations (s)"] = time.perf_counter() - mark
         timings["total (s)"] = time.perf_counter() - started
-        write_report(
-            reproduction,
-            studies,
-            model_check,
-            staging,
-            figures,
-            timings=timings,
-            transients=transients,
-            substep_check=check,
-        )
+        write_report(replace(findings, model_check=model_check, timings=timings), staging, figures)
         _progress(f"wrote {len(figures)} figures, report.md/html, one HTML animation per scenario")
     print(format_table(reproduction))
     print(

@@ -10,14 +10,13 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
 
-from fcc_pin.experiments.reproduce import Reproduction
-from fcc_pin.experiments.tde_error import tde_error
-from fcc_pin.experiments.transient import BAND_RAD, Transients, cycle_length
+from fcc_pin.experiments.analysis.findings import BAND_RAD, TdeFigure, Transients
 from fcc_pin.report.labels import controller_order, controller_style, scenario_title
 from fcc_pin.report.plotting import block_max, figure_legend, new_figure, save_figure
 
@@ -25,14 +24,22 @@ __all__ = [
     "figure_convergence",
     "figure_tde_error",
     "figure_transient",
-    "write_dynamics_figures",
     "write_tde_error_figure",
     "write_transient_figures",
 ]
 
 
-def figure_transient(transients: Transients, start: str) -> Figure:
-    """Max |e| per 10 ms over the first two cycles from ``start`` (log), band dashed."""
+def figure_transient(
+    transients: Transients, start: str, samples: Mapping[tuple[str, str, str], int]
+) -> Figure:
+    """Max |e| per 10 ms over the first two cycles from ``start`` (log), band dashed.
+
+    Args:
+        transients: The transient runs.
+        start: The start drawn.
+        samples: Per run, the logged samples of its first two reference cycles
+            (``Findings.transient_samples``).
+    """
     scenarios = transients.scenarios()
     names = controller_order({k[2] for k in transients.results})
     n = next(iter(transients.results.values())).n_joints
@@ -43,7 +50,7 @@ def figure_transient(transients: Transients, start: str) -> Figure:
             r = transients.results.get((start, scenario, name))
             if r is None:
                 continue
-            keep = slice(0, min(r.t.shape[0], 2 * cycle_length(r)))
+            keep = slice(0, samples[(start, scenario, name)])
             st = controller_style(name, names)
             for j in range(n):
                 tb, yb = block_max(r.t[keep], np.abs(r.error[keep, j]), 800)
@@ -91,15 +98,13 @@ def figure_convergence(transients: Transients) -> Figure:
     return fig
 
 
-def figure_tde_error(reproduction: Reproduction, scenario: str = "significant") -> Figure | None:
-    """δ (TDC, FCC), f and δ − f (FCC) on joint 1 around the last velocity reversal."""
-    by = reproduction.results.get(scenario, {})
-    if "tdc" not in by or "fcc" not in by:
-        return None
-    tdc, fcc = tde_error(by["tdc"]), tde_error(by["fcc"])
-    r = by["fcc"]
-    flips = np.flatnonzero(np.diff(np.sign(r.dq_des[:, 0])) != 0)
-    centre = float(r.t[flips[-1]]) if flips.size else float(r.t[-1]) / 2
+def figure_tde_error(series: TdeFigure) -> Figure:
+    """δ (TDC, FCC), f and δ − f (FCC) on joint 1 around the last velocity reversal.
+
+    Args:
+        series: ``Findings.tde_figure``.
+    """
+    tdc, fcc, centre, scenario = series.tdc, series.fcc, series.centre, series.scenario
     keep = (tdc.t >= centre - 0.15) & (tdc.t <= centre + 0.25)
     fig = new_figure(10, 4.4, bottom=1.0)
     ax = fig.subplots()
@@ -120,29 +125,17 @@ def figure_tde_error(reproduction: Reproduction, scenario: str = "significant") 
     return fig
 
 
-def write_dynamics_figures(
-    reproduction: Reproduction,
-    transients: Transients | None,
+def write_transient_figures(
+    transients: Transients,
+    samples: Mapping[tuple[str, str, str], int],
     directory: str | os.PathLike[str],
 ) -> list[Path]:
-    """Write the transient, convergence and TDE-error figures into ``directory``.
+    """Write ``transient_<start>.png`` per start and ``convergence.png`` (none without runs).
 
     Args:
-        reproduction: The reproduction (for the TDE-error figure).
-        transients: The transient runs; ``None`` skips their figures.
+        transients: The transient runs.
+        samples: ``Findings.transient_samples``.
         directory: Output directory (created if missing).
-
-    Returns:
-        The PNG paths written.
-    """
-    paths = write_transient_figures(transients, directory) if transients is not None else []
-    return paths + write_tde_error_figure(reproduction, directory)
-
-
-def write_transient_figures(
-    transients: Transients, directory: str | os.PathLike[str]
-) -> list[Path]:
-    """Write ``transient_<start>.png`` per start and ``convergence.png`` (none without runs).
 
     Returns:
         The PNG paths written.
@@ -151,19 +144,26 @@ def write_transient_figures(
     if not transients.results:
         return []
     paths = [
-        save_figure(figure_transient(transients, start), directory / f"transient_{start}.png")
+        save_figure(
+            figure_transient(transients, start, samples), directory / f"transient_{start}.png"
+        )
         for start in transients.starts()
     ]
     return paths + [save_figure(figure_convergence(transients), directory / "convergence.png")]
 
 
 def write_tde_error_figure(
-    reproduction: Reproduction, directory: str | os.PathLike[str]
+    series: TdeFigure | None, directory: str | os.PathLike[str]
 ) -> list[Path]:
     """Write ``tde_error.png`` when TDC and FCC ran under significant friction.
+
+    Args:
+        series: ``Findings.tde_figure``; ``None`` writes nothing.
+        directory: Output directory (created if missing).
 
     Returns:
         The PNG path written, or none.
     """
-    fig = figure_tde_error(reproduction)
-    return [] if fig is None else [save_figure(fig, Path(directory) / "tde_error.png")]
+    if series is None:
+        return []
+    return [save_figure(figure_tde_error(series), Path(directory) / "tde_error.png")]

@@ -3,10 +3,9 @@
 The transient and convergence, the TDE error δ of eq. 14, and the smoothness of the
 control inputs.
 
-Each function returns Markdown lines; numbers come from
-:mod:`fcc_pin.experiments.transient`, :mod:`fcc_pin.experiments.tde_error` and
-:mod:`fcc_pin.experiments.inputs` (via the cached helpers of
-:mod:`~fcc_pin.report.dynamics_claims`).
+Each function returns Markdown lines rendered from a
+:class:`~fcc_pin.experiments.analysis.findings.Findings`: its transient metrics, TDE
+statistics, input smoothness and the sentences the analysis computed from them.
 """
 
 from __future__ import annotations
@@ -16,15 +15,16 @@ from pathlib import Path
 
 import numpy as np
 
-from fcc_pin.experiments.reproduce import Reproduction
-from fcc_pin.experiments.transient import (
+from fcc_pin.experiments.analysis.findings import (
     BAND_RAD,
     CONVERGENCE_FRACTION,
     OFFSET_RAD,
+    PAPER_TRIO,
+    PEAK_LIMIT,
+    SMOOTH_TV_LIMIT,
+    Findings,
     Transients,
 )
-from fcc_pin.report.comparison import PAPER_TRIO
-from fcc_pin.report.dynamics_claims import PEAK_LIMIT, SMOOTH_TV_LIMIT, smoothness, tde_stats
 from fcc_pin.report.format import image, num, table
 from fcc_pin.report.labels import caption_for, controller_label, controller_order
 
@@ -59,55 +59,18 @@ def _transient_rows(transients: Transients) -> list[list[str]]:
     return rows
 
 
-def _transient_findings(transients: Transients) -> list[str]:
-    """Sentences: who has the smallest peak and the fastest settling/convergence, per start."""
-    out = []
-    for start in transients.starts():
-        for key, what in (("peak_first_cycle", "the smallest first-cycle peak |e|"),
-                          ("settling_time", "the shortest settling time"),
-                          ("convergence_time", "the shortest convergence time")):  # fmt: skip
-            if start == "offset" and key == "peak_first_cycle":
-                continue  # the initial offset is every controller's peak
-            wins: dict[str, int] = {}
-            cases = 0
-            for scenario in transients.scenarios():
-                ms = {n: transients.metrics.get((start, scenario, n)) for n in PAPER_TRIO}
-                if any(v is None for v in ms.values()):
-                    continue
-                for j in range(len(ms["fcc"].peak_first_cycle)):
-                    best = min(PAPER_TRIO, key=lambda n, j=j: getattr(ms[n], key)[j])
-                    wins[best] = wins.get(best, 0) + 1
-                    cases += 1
-            if cases:
-                text = ", ".join(f"{controller_label(n)} {wins[n]}" for n in controller_order(wins))
-                out.append(f"Start `{start}`: {what} among TDC, NTSM, FCC in {cases} "
-                           f"(scenario, joint) cases: {text}.")  # fmt: skip
-    clipped = []
-    for (st, sc, n), r in transients.results.items():
-        hit = np.flatnonzero(np.any(r.u != r.u_cmd, axis=1))
-        if hit.size:
-            clipped.append(f"{controller_label(n)} `{st}`/`{sc}` ({hit.size} samples, the last "
-                           f"at t = {r.t[hit[-1]]:.3f} s)")  # fmt: skip
-    out.append(
-        "Clipped at the effort limit: " + ", ".join(clipped) + "."
-        if clipped
-        else "No transient run was clipped at the effort limit."
-    )
-    return out
-
-
 def transient_section(
-    transients: Transients | None, figures: Mapping[str, Path], directory: Path
+    findings: Findings, figures: Mapping[str, Path], directory: Path
 ) -> list[str]:
     """The transient and convergence of TDC, NTSM and FCC from three starts.
 
     Args:
-        transients: From :func:`~fcc_pin.experiments.transient.run_transients`; ``None``
-            writes "Not run.".
+        findings: The findings; without transients the section says "Not run.".
         figures: Available PNGs by file name.
         directory: Where the report is written (figure links are relative to it).
     """
     lines = ["### Transient and convergence", ""]
+    transients = findings.transients
     if transients is None:
         return [*lines, "Not run.", ""]
     lines += [
@@ -138,7 +101,7 @@ def transient_section(
             _transient_rows(transients),
         ),  # fmt: skip
         "",
-        *(f"- {s}" for s in _transient_findings(transients)),
+        *(f"- {s}" for s in findings.transient_sentences),
         "",
     ]
     for start in transients.starts():
@@ -146,29 +109,27 @@ def transient_section(
     return lines + _figure(figures, "convergence.png", directory)
 
 
-def tde_section(
-    reproduction: Reproduction, figures: Mapping[str, Path], directory: Path
-) -> list[str]:
+def tde_section(findings: Findings, figures: Mapping[str, Path], directory: Path) -> list[str]:
     """The TDE error δ of eq. 14 for the TDE controllers, and FCC's compensation f.
 
     Args:
-        reproduction: A :class:`~fcc_pin.experiments.reproduce.Reproduction`.
+        findings: The findings (their TDE statistics and sentences).
         figures: Available PNGs by file name.
         directory: Where the report is written (figure links are relative to it).
     """
     rows = []
-    for scenario, by in reproduction.results.items():
+    for scenario, by in findings.reproduction.results.items():
         for name in controller_order(n for n in by if n in PAPER_TRIO):
-            st = tde_stats(by[name])
+            st = findings.tde[(scenario, name)]
             has_f = name == "fcc"
             rows.append([
                 f"`{scenario}`", controller_label(name),
-                ", ".join(num(x, 3) for x in st["rms_delta"]),
-                ", ".join(num(x, 3) for x in st["max_delta"]),
-                ", ".join(num(x, 3) for x in st["rms_f"]) if has_f else "—",
-                ", ".join(num(x, 3) for x in st["rms_residual"]),
-                ", ".join(f"{x:.1%}" for x in st["cancelled"]) if has_f else "—",
-                ", ".join(f"{x:.3f}" for x in st["corr"]) if has_f else "—",
+                ", ".join(num(x, 3) for x in st.rms_delta),
+                ", ".join(num(x, 3) for x in st.max_delta),
+                ", ".join(num(x, 3) for x in st.rms_f) if has_f else "—",
+                ", ".join(num(x, 3) for x in st.rms_residual),
+                ", ".join(f"{x:.1%}" for x in st.cancelled) if has_f else "—",
+                ", ".join(f"{x:.3f}" for x in st.corr) if has_f else "—",
             ])  # fmt: skip
     return [
         "### The TDE error δ (eq. 14) and how FCC's f compensates it",
@@ -195,55 +156,24 @@ def tde_section(
             rows,
         ),  # fmt: skip
         "",
-        *(f"- {s}" for s in _tde_findings(reproduction)),
+        *(f"- {s}" for s in findings.tde_sentences),
         "",
         *_figure(figures, "tde_error.png", directory),
     ]
 
 
-def _tde_findings(reproduction: Reproduction) -> list[str]:
-    """Sentences comparing FCC's δ, residual and TDC's δ (ratios over scenarios, joints)."""
-    own, residual = [], []
-    for by in reproduction.results.values():
-        if "fcc" in by and "tdc" in by:
-            f, t = tde_stats(by["fcc"]), tde_stats(by["tdc"])
-            own += list(f["rms_delta"] / t["rms_delta"])
-            residual += list(t["rms_delta"] / f["rms_residual"])
-    if not own:
-        return []
-    larger = sum(1 for r in own if r > 1)
-    return [
-        f"FCC's own TDE error δ has {min(own):.2f}× to {max(own):.2f}× the RMS of TDC's; it is "
-        f"larger in {larger}/{len(own)} (scenario, joint) cases"
-        + (
-            ": FCC does not shrink δ itself (its torque changes more between periods)."
-            if larger > len(own) / 2
-            else "."
-        ),
-        f"What FCC suppresses is the effect of δ: f follows δ, and the residual δ − f has "
-        f"{min(residual):.1f}× to {max(residual):.1f}× less RMS than TDC's δ.",
-    ]
-
-
-def inputs_section(reproduction: Reproduction) -> list[str]:
+def inputs_section(findings: Findings) -> list[str]:
     """The smoothness of TDC's, NTSM's and FCC's control inputs against the ideal torque."""
-    rows, over = [], []
-    for scenario, by in reproduction.results.items():
+    rows = []
+    for scenario, by in findings.reproduction.results.items():
         for name in controller_order(n for n in by if n in PAPER_TRIO):
-            st = smoothness(by[name])
-            if np.any(st["tv_ratio"] > SMOOTH_TV_LIMIT):
-                over.append(f"{controller_label(name)} in `{scenario}` "
-                            f"({', '.join(f'{x:.2f}' for x in st['tv_ratio'])})")  # fmt: skip
+            st = findings.smoothness[(scenario, name)]
             rows.append([
                 f"`{scenario}`", controller_label(name),
-                ", ".join(f"{x:.3f}" for x in st["tv_ratio"]),
-                ", ".join(f"{x:.4f}" for x in st["peak_ratio"]),
-                str(int(np.sum(st["clipped"]))),
+                ", ".join(f"{x:.3f}" for x in st.tv_ratio),
+                ", ".join(f"{x:.4f}" for x in st.peak_ratio),
+                str(int(np.sum(st.clipped))),
             ])  # fmt: skip
-    verdict = (
-        f"Above {SMOOTH_TV_LIMIT:g}×: " + "; ".join(over) + "." if over
-        else f"Every input stays within {SMOOTH_TV_LIMIT:g}× the ideal torque's total variation."
-    )  # fmt: skip
     return [
         "### Control inputs: smooth, constrained, jitter",
         "",
@@ -256,6 +186,6 @@ def inputs_section(reproduction: Reproduction) -> list[str]:
         "",
         table(("scenario", "controller", "TV/TV* j1, j2", "peak/peak* j1, j2", "clipped"), rows),
         "",
-        f"- {verdict}",
+        f"- {findings.input_sentence}",
         "",
     ]

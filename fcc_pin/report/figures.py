@@ -1,4 +1,4 @@
-"""Figures of the paper's Section 4 for a :class:`~fcc_pin.experiments.reproduce.Reproduction`.
+"""Figures of the paper's Section 4, drawn from a reproduction's runs and findings.
 
 Per scenario (paper figure numbers in brackets; Fig. 14 is the paper's box plot):
 
@@ -24,6 +24,7 @@ stays fast; box plots and metrics always use every sample.
 The figure functions and writers live here; the labels, colours and captions come from
 :mod:`fcc_pin.report.labels` and the matplotlib plumbing from :mod:`fcc_pin.report.plotting`
 (both re-exported, so ``from fcc_pin.report.figures import new_figure`` keeps working).
+Every figure of the report is written through :func:`fcc_pin.report.render.write_figures`.
 """
 
 from __future__ import annotations
@@ -31,14 +32,12 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from fcc_pin.experiments.metrics import Metrics, improvement, window_slice
-from fcc_pin.experiments.reproduce import PAPER, SCENARIOS, Reproduction
+from fcc_pin.experiments.analysis.findings import PAPER, SCENARIOS, Metrics, Reproduction
 from fcc_pin.loop.result import Result
 from fcc_pin.loop.trajectory import make_trajectory
 from fcc_pin.report.labels import (
@@ -63,12 +62,6 @@ from fcc_pin.report.plotting import (
     spans_decades,
 )
 
-if TYPE_CHECKING:
-    from concurrent.futures import Executor
-
-    from fcc_pin.experiments.studies import Studies
-    from fcc_pin.experiments.transient import Transients
-
 __all__ = [
     "CONTROLLER_STYLES",
     "DPI",
@@ -89,7 +82,6 @@ __all__ = [
     "new_figure",
     "save_figure",
     "scenario_title",
-    "write_all_figures",
     "write_scenario_figures",
     "write_summary_figures",
 ]
@@ -110,10 +102,9 @@ def _zoom_window(result: Result) -> tuple[float, float]:
     return lo, min(float(result.t[-1]), lo + 2 * half)
 
 
-def _window_span(ax: Axes, result: Result) -> None:
-    """Shade the metrics window (the last N reference periods)."""
-    window = window_slice(result)
-    ax.axvspan(result.t[window.start], result.t[-1], color="0.92", zorder=0, lw=0)
+def _window_span(ax: Axes, result: Result, start: float) -> None:
+    """Shade the metrics window from ``start`` (s) to the run's end."""
+    ax.axvspan(start, result.t[-1], color="0.92", zorder=0, lw=0)
 
 
 def _zorders(results: Mapping[str, Result], names: Sequence[str]) -> dict[str, float]:
@@ -182,10 +173,16 @@ def figure_tracking(results: Mapping[str, Result], scenario: str) -> Figure:
     return fig
 
 
-def figure_error(results: Mapping[str, Result], scenario: str) -> Figure:
+def figure_error(
+    results: Mapping[str, Result], scenario: str, window_starts: Mapping[str, float]
+) -> Figure:
     """Tracking error (paper Figs. 3/7/11): e(t) linear and max|e| per block, log scale.
 
-    The shaded band is the metrics window.
+    Args:
+        results: Controller → run of ``scenario``.
+        scenario: Scenario name (the title).
+        window_starts: Controller → the first logged time in its metrics window (s),
+            ``Findings.window_starts``; the shaded band is the first controller's window.
     """
     names = controller_order(results)
     first = results[names[0]]
@@ -196,7 +193,7 @@ def figure_error(results: Mapping[str, Result], scenario: str) -> Figure:
     for j in range(n):
         lin, log = axes[j]
         for ax in (lin, log):
-            _window_span(ax, first)
+            _window_span(ax, first, window_starts[names[0]])
         for name in names:
             r = results[name]
             st = controller_style(name, names)
@@ -370,26 +367,24 @@ def figure_boxplot(results: Mapping[str, Result], scenario: str) -> Figure:
 
 
 def figure_improvement_vs_paper(
-    metrics: Mapping[str, Mapping[str, Metrics]], paper: Mapping[str, Sequence[float]]
+    gains: Mapping[str, Sequence[float]], paper: Mapping[str, Sequence[float]]
 ) -> Figure | None:
     """FCC's variance improvement over TDC per scenario and joint, ours vs the paper's.
 
     Args:
-        metrics: ``reproduction.metrics``.
+        gains: Ours, scenario → per-joint % (``Findings.gains``).
         paper: ``PAPER["improvement_var_pct"]`` (scenario → per-joint %).
 
     Returns:
         The figure, or ``None`` when no scenario has both TDC and FCC.
     """
-    scenarios = [s for s, by in metrics.items() if "tdc" in by and "fcc" in by]
-    if not scenarios:
+    if not gains:
         return None
-    n = len(metrics[scenarios[0]]["fcc"].Var)
+    n = len(next(iter(gains.values())))
     fig = new_figure(8, 4.2, bottom=0.7)
     ax = fig.subplots()
     labels, ours, theirs = [], [], []
-    for s in scenarios:
-        gain = improvement(metrics[s]["tdc"].Var, metrics[s]["fcc"].Var)
+    for s, gain in gains.items():
         for j in range(n):
             labels.append(f"{s}\n{_joint_name(j)}")
             ours.append(float(gain[j]))
@@ -445,12 +440,12 @@ def figure_rms_vs_friction(
 
 # ----------------------------------------------------------------------------- writers
 
-_SCENARIO_FIGURES: dict[str, Callable[[Reproduction, str], Figure]] = {
-    "tracking": lambda rep, s: figure_tracking(rep.results[s], s),
-    "error": lambda rep, s: figure_error(rep.results[s], s),
-    "control": lambda rep, s: figure_control(rep.results[s], s),
-    "metrics": lambda rep, s: figure_metrics(rep.metrics[s], s),
-    "boxplot": lambda rep, s: figure_boxplot(rep.results[s], s),
+_SCENARIO_FIGURES: dict[str, Callable[[Reproduction, str, Mapping[str, float]], Figure]] = {
+    "tracking": lambda rep, s, w: figure_tracking(rep.results[s], s),
+    "error": lambda rep, s, w: figure_error(rep.results[s], s, w),
+    "control": lambda rep, s, w: figure_control(rep.results[s], s),
+    "metrics": lambda rep, s, w: figure_metrics(rep.metrics[s], s),
+    "boxplot": lambda rep, s, w: figure_boxplot(rep.results[s], s),
 }
 
 
@@ -458,6 +453,7 @@ def write_scenario_figures(
     reproduction: Reproduction,
     scenario: str,
     directory: str | os.PathLike[str],
+    window_starts: Mapping[str, float],
     kinds: Sequence[str] = FIGURE_KINDS,
 ) -> list[Path]:
     """Write one scenario's figures as ``<directory>/<scenario>_<kind>.png``.
@@ -467,6 +463,8 @@ def write_scenario_figures(
             ``results[scenario]`` and ``metrics[scenario]`` (any set of controllers).
         scenario: Scenario name.
         directory: Output directory (created if missing).
+        window_starts: Controller → the first logged time of its metrics window (s),
+            shaded by the ``error`` kind (``Findings.window_starts`` of the scenario).
         kinds: Subset of :data:`FIGURE_KINDS`.
 
     Returns:
@@ -475,56 +473,32 @@ def write_scenario_figures(
     directory = Path(directory)
     paths = []
     for kind in kinds:
-        fig = _SCENARIO_FIGURES[kind](reproduction, scenario)
+        fig = _SCENARIO_FIGURES[kind](reproduction, scenario, window_starts)
         paths.append(save_figure(fig, directory / f"{scenario}_{kind}.png"))
     return paths
 
 
 def write_summary_figures(
-    reproduction: Reproduction, directory: str | os.PathLike[str]
+    metrics: Mapping[str, Mapping[str, Metrics]],
+    gains: Mapping[str, Sequence[float]],
+    directory: str | os.PathLike[str],
 ) -> list[Path]:
-    """Write the cross-scenario figures, drawn from ``reproduction.metrics`` alone.
+    """Write the cross-scenario figures, drawn from the metrics and FCC's gains alone.
 
     ``improvement_vs_paper.png`` (when TDC and FCC ran) and ``rms_vs_friction.png``.
+
+    Args:
+        metrics: ``reproduction.metrics``.
+        gains: FCC's variance improvement over TDC (``Findings.gains``).
+        directory: Output directory (created if missing).
 
     Returns:
         The PNG paths written.
     """
     directory = Path(directory)
     paths: list[Path] = []
-    fig = figure_improvement_vs_paper(reproduction.metrics, PAPER["improvement_var_pct"])
+    fig = figure_improvement_vs_paper(gains, PAPER["improvement_var_pct"])
     if fig is not None:
         paths.append(save_figure(fig, directory / "improvement_vs_paper.png"))
-    fig = figure_rms_vs_friction(reproduction.metrics, SCENARIOS)
+    fig = figure_rms_vs_friction(metrics, SCENARIOS)
     return paths + [save_figure(fig, directory / "rms_vs_friction.png")]
-
-
-def write_all_figures(
-    reproduction: Reproduction,
-    directory: str | os.PathLike[str],
-    studies: Studies | None = None,
-    transients: Transients | None = None,
-    executor: Executor | None = None,
-) -> list[Path]:
-    """Write every scenario's figures, the cross-scenario ones, the studies' and the dynamics'.
-
-    Args:
-        reproduction: A :class:`~fcc_pin.experiments.reproduce.Reproduction`.
-        directory: Output directory (created if missing), e.g. ``<out>/figures``.
-        studies: Optional :class:`~fcc_pin.experiments.studies.Studies`; its figures are added as
-            ``study_<key>.png``.
-        transients: Optional :class:`~fcc_pin.experiments.transient.Transients`: adds
-            ``transient_<start>.png`` and ``convergence.png``; ``tde_error.png`` is
-            written whenever TDC and FCC ran under significant friction.
-        executor: Draws the figures in parallel, e.g. a
-            :func:`~fcc_pin.experiments.reproduce.process_pool` (the jobs of
-            :func:`fcc_pin.report.render.figure_jobs`); ``None`` draws them here. The
-            files are the same.
-
-    Returns:
-        All PNG paths written: per scenario in :data:`FIGURE_KINDS` order, the
-        cross-scenario ones, the studies', the transients' and the TDE error's.
-    """
-    from fcc_pin.report.render import render_figures  # the jobs; it imports this module
-
-    return render_figures(reproduction, directory, studies, transients, executor)

@@ -1,16 +1,17 @@
-"""Formatting helpers of the Markdown report: numbers, table cells, pipe tables, images."""
+"""Formatting helpers of the Markdown report: table cells, pipe tables, images.
+
+Numbers and verdicts are written by :mod:`fcc_pin.text` (re-exported here), the same
+words the analysis stage uses.
+"""
 
 from __future__ import annotations
 
-import math
 import os
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from fcc_pin.report.labels import controller_label
+from fcc_pin.text import is_finite, label_list, mean, num, pct, yes_no
 
 __all__ = [
     "cell",
@@ -24,46 +25,6 @@ __all__ = [
     "table",
     "yes_no",
 ]
-
-
-def is_finite(x: Any) -> bool:
-    """Whether ``x`` is a real number (Python or NumPy) and finite."""
-    return isinstance(x, (int, float, np.floating, np.integer)) and math.isfinite(float(x))
-
-
-def num(x: Any, digits: int = 4) -> str:
-    """A number for a table: ``n/a``, plain for moderate magnitudes, else scientific.
-
-    Args:
-        x: A number, bool, ``None`` or anything else (shown with :func:`str`).
-        digits: Significant digits for magnitudes in [0.01, 1e5).
-
-    Returns:
-        ``"n/a"`` for ``None`` and non-finite floats, ``"yes"``/``"no"`` for bools,
-        integers (also integral floats below 1e7) in full, ``"0.1235"``-style for
-        moderate floats and ``"1.235e-05"``-style otherwise.
-    """
-    if x is None or (isinstance(x, (float, np.floating)) and not math.isfinite(float(x))):
-        return "n/a"
-    if isinstance(x, (bool, np.bool_)):
-        return "yes" if x else "no"
-    if isinstance(x, (int, np.integer)):
-        return str(int(x))
-    if not isinstance(x, (float, np.floating)):
-        return str(x)
-    x = float(x)
-    if x == 0:
-        return "0"
-    if x.is_integer() and abs(x) < 1e7:
-        return str(int(x))
-    if 1e-2 <= abs(x) < 1e5:
-        return f"{x:.{digits}g}"
-    return f"{x:.3e}"
-
-
-def pct(x: Any) -> str:
-    """A percentage with three decimals (``"93.062"``), ``"n/a"`` when not finite."""
-    return f"{float(x):.3f}" if is_finite(x) else "n/a"
 
 
 def cell(text: Any) -> str:
@@ -87,22 +48,6 @@ def table(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
     ]
     lines += ["| " + " | ".join(cell(c) for c in row) + " |" for row in rows]
     return "\n".join(lines)
-
-
-def yes_no(flag: bool | None) -> str:
-    """A verdict in bold (``**yes**``/``**no**``), ``not testable`` for ``None``."""
-    return "not testable" if flag is None else ("**yes**" if flag else "**no**")
-
-
-def label_list(names: Iterable[str]) -> str:
-    """Controller labels joined by commas (``"TDC, NTSM, FCC"``)."""
-    return ", ".join(controller_label(n) for n in names)
-
-
-def mean(values: Sequence[float]) -> float:
-    """Mean of ``values``, NaN when empty."""
-    arr = np.asarray(values, dtype=float)
-    return float(np.mean(arr)) if arr.size else math.nan
 
 
 def joint_cols(prefix: str, n: int) -> list[str]:

@@ -6,8 +6,10 @@ Shared by the figures and the Markdown report; nothing here draws or imports mat
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
+
+from fcc_pin.text import CONTROLLER_LABELS, controller_label, controller_order
 
 __all__ = [
     "CONTROLLER_STYLES",
@@ -38,12 +40,12 @@ PAPER_FIGURES: dict[str, dict[str, int]] = {
 significant-friction one."""
 
 CONTROLLER_STYLES: dict[str, dict[str, object]] = {
-    "tdc": {"label": "TDC", "color": "#1f77b4", "ls": "-"},
-    "ntsm": {"label": "NTSM", "color": "#ff7f0e", "ls": "-"},
-    "fcc": {"label": "FCC", "color": "#d62728", "ls": "-"},
-    "ivf": {"label": "IVF", "color": "#2ca02c", "ls": "-"},
-    "fls": {"label": "FLS", "color": "#9467bd", "ls": "-"},
-    "ctc": {"label": "CTC", "color": "#8c564b", "ls": "-"},
+    "tdc": {"label": CONTROLLER_LABELS["tdc"], "color": "#1f77b4", "ls": "-"},
+    "ntsm": {"label": CONTROLLER_LABELS["ntsm"], "color": "#ff7f0e", "ls": "-"},
+    "fcc": {"label": CONTROLLER_LABELS["fcc"], "color": "#d62728", "ls": "-"},
+    "ivf": {"label": CONTROLLER_LABELS["ivf"], "color": "#2ca02c", "ls": "-"},
+    "fls": {"label": CONTROLLER_LABELS["fls"], "color": "#9467bd", "ls": "-"},
+    "ctc": {"label": CONTROLLER_LABELS["ctc"], "color": "#8c564b", "ls": "-"},
 }
 """Label, colour and line style of the known controllers; others get a fallback."""
 
@@ -57,32 +59,11 @@ KIND_TITLES: dict[str, str] = {
 """Title of each per-scenario figure kind."""
 
 _FALLBACK_COLORS = ("#e377c2", "#7f7f7f", "#bcbd22", "#17becf", "#aec7e8", "#ffbb78")
-_PREFERRED_ORDER = ("tdc", "ntsm", "fcc", "ivf", "fls", "ctc")
 _SCENARIO_TITLES = {
     "none": "no friction",
     "normal": "normal friction (Fv = Fc = 50)",
     "significant": "significant friction (Fv = Fc = 100)",
 }
-
-
-def controller_order(names: Iterable[str]) -> list[str]:
-    """Controllers in display order: TDC, NTSM, FCC (the paper's), then the others.
-
-    Args:
-        names: Controller names, e.g. the keys of ``reproduction.results[scenario]``;
-            duplicates are dropped.
-
-    Returns:
-        The known controllers in their preferred order, then the others as given.
-    """
-    names = list(dict.fromkeys(names))
-    known = [n for n in _PREFERRED_ORDER if n in names]
-    return known + [n for n in names if n not in known]
-
-
-def controller_label(name: str) -> str:
-    """Display label of a controller (``"fcc"`` → ``"FCC"``)."""
-    return str(CONTROLLER_STYLES.get(name, {}).get("label", name.upper()))
 
 
 def controller_style(name: str, names: Sequence[str]) -> dict[str, object]:

@@ -2,13 +2,12 @@
 
 Sections: header and summary; 1. setup (:mod:`~fcc_pin.report.setup_section`); 2. model
 check, 3. results per scenario (:mod:`~fcc_pin.report.sections`); 4. every published
-number (:mod:`~fcc_pin.report.comparison`) and the two definitions of Var
-(:mod:`~fcc_pin.report.var_definition`); 5. what the paper claims but never measured:
-transient and convergence, TDE error, control inputs
-(:mod:`~fcc_pin.report.dynamics_sections`); 6. orderings, the paper's claims
-(:mod:`~fcc_pin.report.claims`) and our reproduction criteria
-(:mod:`~fcc_pin.report.criteria`); 7. discussion (:mod:`~fcc_pin.report.discussion`);
-8. studies (:mod:`~fcc_pin.report.sections`); appendix: the base configuration.
+number and the two definitions of Var (:mod:`~fcc_pin.report.var_definition`); 5. what
+the paper claims but never measured: transient and convergence, TDE error, control
+inputs (:mod:`~fcc_pin.report.dynamics_sections`); 6. orderings, the paper's claims and
+our reproduction criteria; 7. discussion; 8. studies (:mod:`~fcc_pin.report.sections`);
+appendix: the base configuration. Every number and sentence comes from the
+:class:`~fcc_pin.experiments.analysis.findings.Findings` rendered.
 """
 
 from __future__ import annotations
@@ -17,15 +16,10 @@ import json
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
 
 from fcc_pin import __version__
 from fcc_pin.config import RunConfig, config_to_dict
-from fcc_pin.experiments.reproduce import Reproduction
-from fcc_pin.report.claims import claims_table
-from fcc_pin.report.comparison import orderings, paper_comparison
-from fcc_pin.report.criteria import criteria_table
-from fcc_pin.report.discussion import discussion
+from fcc_pin.experiments.analysis.findings import Findings
 from fcc_pin.report.dynamics_sections import inputs_section, tde_section, transient_section
 from fcc_pin.report.format import label_list, num, table, yes_no
 from fcc_pin.report.labels import controller_label, controller_order
@@ -33,111 +27,78 @@ from fcc_pin.report.sections import model_check_section, results_section, study_
 from fcc_pin.report.setup_section import setup_section
 from fcc_pin.report.var_definition import var_definition_section
 
-if TYPE_CHECKING:
-    from fcc_pin.experiments.studies import Studies
-    from fcc_pin.experiments.transient import Transients
-    from fcc_pin.model.check import ModelCheckReport
-
 __all__ = ["render_markdown"]
 
 
 def render_markdown(
-    reproduction: Reproduction,
-    studies: Studies | None = None,
-    model_check_report: ModelCheckReport | None = None,
+    findings: Findings,
     directory: str | os.PathLike[str] = ".",
     figures: Sequence[str | os.PathLike[str]] = (),
-    timings: Mapping[str, float] | None = None,
-    transients: Transients | None = None,
-    substep_check: Any = None,
 ) -> str:
     """The report as Markdown text (figure links relative to ``directory``).
 
     Args:
-        reproduction: A :class:`~fcc_pin.experiments.reproduce.Reproduction`.
-        studies: Optional :class:`~fcc_pin.experiments.studies.Studies`.
-        model_check_report: Optional :class:`~fcc_pin.model.check.ModelCheckReport`.
+        findings: What to render, from :func:`~fcc_pin.experiments.analysis.analyse`.
         directory: Where the report will be written (for relative figure paths).
-        figures: PNG paths written by :mod:`fcc_pin.report.figures` and
-            :func:`~fcc_pin.report.study_figures.write_study_figures`.
-        timings: Optional extra wall times to state, label → seconds.
-        transients: Optional :class:`~fcc_pin.experiments.transient.Transients` (the
-            transient and convergence section and claims; "not testable" without).
-        substep_check: Optional
-            :class:`~fcc_pin.experiments.substep_check.SubstepCheck` (section 8).
+        figures: PNG paths written by :func:`fcc_pin.report.render.write_figures`.
     """
     directory = Path(directory)
     by_name = {Path(f).name: Path(f) for f in figures}
-    claims = claims_table(reproduction, transients)
-    criteria = criteria_table(reproduction)
-    disc = discussion(reproduction)
+    reproduction = findings.reproduction
     lines = [
-        *_header(reproduction, timings),
-        *_summary(claims, criteria, disc),
+        *_header(findings),
+        *_summary(findings),
         *setup_section(reproduction),
-        *model_check_section(model_check_report),
+        *model_check_section(findings.model_check),
         *results_section(reproduction, by_name, directory),
-        *_comparison_section(reproduction),
-        *_measured_section(reproduction, transients, by_name, directory),
-        *_claims_section(reproduction, claims, criteria),
-        *_discussion_section(disc),
-        *study_section(studies, by_name, directory, substep_check),
+        *_comparison_section(findings),
+        *_measured_section(findings, by_name, directory),
+        *_claims_section(findings),
+        *_discussion_section(findings.discussion),
+        *study_section(findings.studies, by_name, directory, findings.substep_check),
         *_appendix(reproduction.base),
     ]
     return "\n".join(lines)
 
 
-def _header(reproduction: Reproduction, timings: Mapping[str, float] | None) -> list[str]:
+def _header(findings: Findings) -> list[str]:
     """Title and what was run: scenarios, controllers and wall times (s)."""
-    metrics = reproduction.metrics
-    n_runs = sum(len(by) for by in reproduction.results.values())
-    loop = sum(r.wall_time for by in reproduction.results.values() for r in by.values())
+    metrics = findings.reproduction.metrics
+    timings = findings.timings
     extra = " " + "; ".join(f"{k}: {v:.1f} s" for k, v in timings.items()) + "." if timings else ""
     return [
         "# Reproduction of Sun, Liang & Wan (2023), *Actuators* 12, 184 — Section 4",
         "",
-        f"Generated by fcc-pin {__version__}: {n_runs} runs of the paper's scenarios "
+        f"Generated by fcc-pin {__version__}: {findings.n_runs} runs of the paper's scenarios "
         f"({', '.join(f'`{s}`' for s in metrics)}) with "
         f"{label_list(controller_order(n for by in metrics.values() for n in by))}; "
-        f"simulation loops took {loop:.1f} s in total." + extra,
+        f"simulation loops took {findings.loop_time:.1f} s in total." + extra,
         "",
     ]
 
 
-def _summary(
-    claims: Sequence[Mapping[str, Any]],
-    criteria: Sequence[Mapping[str, Any]],
-    disc: Sequence[str],
-) -> list[str]:
+def _summary(findings: Findings) -> list[str]:
     """How many of the paper's testable claims hold (ours apart), and two discussion lines."""
-    tested = [c for c in claims if c["holds"] is not None]
-    ours = [c for c in criteria if c["holds"] is not None]
-    untested = len(claims) - len(tested)
+    tested = findings.tested_claims
+    untested = len(findings.claims) - len(tested)
     return [
         "## Summary",
         "",
-        f"- {sum(1 for c in tested if c['holds'])}/{len(tested)} testable claims of the paper "
+        f"- {findings.holding_claims}/{len(tested)} testable claims of the paper "
         "hold in our measurements (section 6.2)"
         + (f"; {untested} could not be tested with the runs made." if untested else "."),
-        f"- {sum(1 for c in ours if c['holds'])}/{len(ours)} of our own reproduction criteria "
-        "hold (section 6.3; not the paper's claims, not counted above).",
-        *(f"- {d}" for d in disc[:2]),
+        f"- {findings.holding_criteria}/{len(findings.tested_criteria)} of our own reproduction "
+        "criteria hold (section 6.3; not the paper's claims, not counted above).",
+        *(f"- {d}" for d in findings.discussion[:2]),
         "",
     ]
 
 
-def _comparison_section(reproduction: Reproduction) -> list[str]:
+def _comparison_section(findings: Findings) -> list[str]:
     """Section 4: every number the paper publishes next to ours, with their ratio."""
     rows = [
-        (
-            f"`{r['key']}`",
-            r["quantity"],
-            f"{r['paper']:.6g}",
-            num(r["ours"], 6),
-            num(r["ratio"], 4),
-            r["note"],
-        )
-        for r in paper_comparison(reproduction)
+        (f"`{r.key}`", r.quantity, f"{r.paper:.6g}", num(r.ours, 6), num(r.ratio, 4), r.note)
+        for r in findings.comparison
     ]
     return [
         "## 4. Every number the paper publishes, next to ours",
@@ -146,46 +107,37 @@ def _comparison_section(reproduction: Reproduction) -> list[str]:
         "",
         table(("key", "quantity", "paper", "ours", "ours / paper", "note"), rows),
         "",
-        *var_definition_section(reproduction),
+        *var_definition_section(findings.var_readings, findings.var_argument),
     ]
 
 
 def _measured_section(
-    reproduction: Reproduction,
-    transients: Transients | None,
-    figures: Mapping[str, Path],
-    directory: Path,
+    findings: Findings, figures: Mapping[str, Path], directory: Path
 ) -> list[str]:
     """Section 5: what the paper claims but never measures, measured."""
     return [
         "## 5. What the paper claims but never measures",
         "",
-        *transient_section(transients, figures, directory),
-        *tde_section(reproduction, figures, directory),
-        *inputs_section(reproduction),
+        *transient_section(findings, figures, directory),
+        *tde_section(findings, figures, directory),
+        *inputs_section(findings),
     ]
 
 
-def _claims_section(
-    reproduction: Reproduction,
-    claims: Sequence[Mapping[str, Any]],
-    criteria: Sequence[Mapping[str, Any]],
-) -> list[str]:
+def _claims_section(findings: Findings) -> list[str]:
     """Section 6: the orderings, the paper's claims and our reproduction criteria."""
-    metrics = reproduction.metrics
     order = [
         (
             f"`{s}`",
-            " < ".join(controller_label(n) for n in orderings(metrics[s], "RMS")),
-            " < ".join(controller_label(n) for n in orderings(metrics[s], "Var")),
+            " < ".join(controller_label(n) for n in by["RMS"]),
+            " < ".join(controller_label(n) for n in by["Var"]),
         )
-        for s in metrics
+        for s, by in findings.orderings.items()
     ]
     verdicts = [
-        (c["claim"], c["where"], f"“{c['quote']}”", c["measured"], yes_no(c["holds"]))
-        for c in claims
+        (c.claim, c.where, f"“{c.quote}”", c.measured, yes_no(c.holds)) for c in findings.claims
     ]
-    ours = [(c["criterion"], c["measured"], yes_no(c["holds"])) for c in criteria]
+    ours = [(c.criterion, c.measured, yes_no(c.holds)) for c in findings.criteria]
     return [
         "## 6. Orderings, the paper's claims and our criteria",
         "",

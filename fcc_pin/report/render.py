@@ -1,13 +1,14 @@
-"""The report's figures as jobs for a process pool.
+"""The report's figures: the one entry point, as jobs for a process pool or drawn here.
 
-:func:`figure_jobs` cuts :func:`~fcc_pin.report.figures.write_all_figures` into
-independent :class:`~fcc_pin.experiments.reproduce.Job` s, each given only the runs it
-draws (a pool pickles a job's arguments to its worker): one scenario's time-series
-figures get that scenario's runs, its metrics figure and the cross-scenario figures only
-the metrics, the TDE-error figure its two runs.
-:func:`~fcc_pin.experiments.reproduce.start_jobs` runs them on a pool, longest first, so
-the workers finish together (the command line adds the HTML animations to the same
-batch). Each PNG is drawn by the same code as in the serial writers: the files are the same.
+:func:`figure_jobs` cuts the report's figures into independent :class:`FigureJob` s
+(function, arguments, cost: what a run layer's job needs), each given only the part of the
+:class:`~fcc_pin.experiments.analysis.findings.Findings` it draws (a pool pickles a
+job's arguments to its worker): one scenario's time-series figures get that scenario's
+runs and metrics-window starts, its metrics figure and the cross-scenario figures only
+the metrics and FCC's gains, the TDE-error figure its series. The command line starts
+them on its pool, longest first, so the workers finish together (it adds the HTML
+animations to the same batch); :func:`write_figures` runs them here, in order. Each PNG
+is drawn by the same code either way: the files are the same.
 
 This module imports no matplotlib (the jobs import it in the worker that runs them), so
 a process that only dispatches, like the command line's, never loads it.
@@ -16,19 +17,35 @@ a process that only dispatches, like the command line's, never loads it.
 from __future__ import annotations
 
 import os
-from concurrent.futures import Executor
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import Any, NamedTuple
 
-from fcc_pin.experiments.reproduce import Job, Reproduction, run_jobs
+from fcc_pin.experiments.analysis.findings import (
+    Findings,
+    Metrics,
+    Reproduction,
+    Study,
+    TdeFigure,
+    Transients,
+)
 from fcc_pin.report.labels import FIGURE_KINDS, METRICS_ONLY_KINDS
 
-if TYPE_CHECKING:
-    from fcc_pin.experiments.studies import Studies
-    from fcc_pin.experiments.studies.study import Study
-    from fcc_pin.experiments.transient import Transients
+__all__ = ["FigureJob", "figure_jobs", "write_figures"]
 
-__all__ = ["figure_jobs", "render_figures"]
+
+class FigureJob(NamedTuple):
+    """Some of the report's figures, drawn by one call: ``fn(*args)`` → PNG paths.
+
+    Attributes:
+        fn: A module-level function (a pool pickles it by name).
+        args: Its arguments, only what it draws (they are pickled to a worker).
+        cost: Estimated CPU time (s); a pool submits the longest first.
+    """
+
+    fn: Callable[..., list[Path]]
+    args: tuple[Any, ...]
+    cost: float
 
 # Estimated CPU seconds per job on the paper's 20-s runs: they order the submission only.
 _COST_PER_SCENARIO_FIGURE = 0.3
@@ -44,17 +61,25 @@ _COST_TDE_ERROR = 0.1
 
 
 def _scenario_figures(
-    reproduction: Reproduction, scenario: str, directory: Path, kinds: tuple[str, ...]
+    reproduction: Reproduction,
+    scenario: str,
+    directory: Path,
+    kinds: tuple[str, ...],
+    window_starts: Mapping[str, float],
 ) -> list[Path]:
     from fcc_pin.report.figures import write_scenario_figures
 
-    return write_scenario_figures(reproduction, scenario, directory, kinds)
+    return write_scenario_figures(reproduction, scenario, directory, window_starts, kinds)
 
 
-def _summary_figures(reproduction: Reproduction, directory: Path) -> list[Path]:
+def _summary_figures(
+    metrics: Mapping[str, Mapping[str, Metrics]],
+    gains: Mapping[str, Sequence[float]],
+    directory: Path,
+) -> list[Path]:
     from fcc_pin.report.figures import write_summary_figures
 
-    return write_summary_figures(reproduction, directory)
+    return write_summary_figures(metrics, gains, directory)
 
 
 def _study_figure(study: Study, directory: Path) -> list[Path]:
@@ -64,25 +89,29 @@ def _study_figure(study: Study, directory: Path) -> list[Path]:
     return [] if path is None else [path]
 
 
-def _transient_figures(transients: Transients, directory: Path) -> list[Path]:
+def _transient_figures(
+    transients: Transients, samples: Mapping[tuple[str, str, str], int], directory: Path
+) -> list[Path]:
     from fcc_pin.report.dynamics_figures import write_transient_figures
 
-    return write_transient_figures(transients, directory)
+    return write_transient_figures(transients, samples, directory)
 
 
-def _tde_error_figure(reproduction: Reproduction, directory: Path) -> list[Path]:
+def _tde_error_figure(series: TdeFigure | None, directory: Path) -> list[Path]:
     from fcc_pin.report.dynamics_figures import write_tde_error_figure
 
-    return write_tde_error_figure(reproduction, directory)
+    return write_tde_error_figure(series, directory)
 
 
 # ----------------------------------------------------------------------------- dispatch
 
 
-def _scenario_jobs(reproduction: Reproduction, scenario: str, directory: Path) -> list[Job]:
+def _scenario_jobs(findings: Findings, scenario: str, directory: Path) -> list[FigureJob]:
     """One scenario's figures, cut where a kind needs only the metrics (in kind order)."""
+    reproduction = findings.reproduction
     metrics = {s: m for s, m in reproduction.metrics.items() if s == scenario}
     runs = {scenario: reproduction.results[scenario]}
+    starts = {n: findings.window_starts[(scenario, n)] for n in runs[scenario]}
     groups: list[tuple[str, ...]] = []
     for kind in FIGURE_KINDS:
         if groups and (kind in METRICS_ONLY_KINDS) == (groups[-1][0] in METRICS_ONLY_KINDS):
@@ -91,68 +120,53 @@ def _scenario_jobs(reproduction: Reproduction, scenario: str, directory: Path) -
             groups.append((kind,))
     jobs = []
     for kinds in groups:
+        only_metrics = kinds[0] in METRICS_ONLY_KINDS
         part = Reproduction(
-            base=reproduction.base,
-            metrics=metrics,
-            results={} if kinds[0] in METRICS_ONLY_KINDS else runs,
+            base=reproduction.base, metrics=metrics, results={} if only_metrics else runs
         )
         cost = _COST_PER_SCENARIO_FIGURE * len(kinds)
-        jobs.append(Job(_scenario_figures, (part, scenario, directory, kinds), cost))
+        args = (part, scenario, directory, kinds, {} if only_metrics else starts)
+        jobs.append(FigureJob(_scenario_figures, args, cost))
     return jobs
 
 
-def figure_jobs(
-    reproduction: Reproduction,
-    directory: str | os.PathLike[str],
-    studies: Studies | None = None,
-    transients: Transients | None = None,
-) -> list[Job]:
-    """The jobs of :func:`~fcc_pin.report.figures.write_all_figures`, in its order.
+def figure_jobs(findings: Findings, directory: str | os.PathLike[str]) -> list[FigureJob]:
+    """Every figure of the report as a job, in the report's order.
 
-    Each job returns a list of PNG paths; their concatenation is what
-    :func:`~fcc_pin.report.figures.write_all_figures` returns.
+    Per scenario in :data:`~fcc_pin.report.labels.FIGURE_KINDS` order, the cross-scenario
+    ones, one ``study_<key>.png`` per study, ``transient_<start>.png`` and
+    ``convergence.png`` when the transients ran, and ``tde_error.png`` when TDC and FCC
+    ran under significant friction. Each job returns a list of PNG paths.
 
     Args:
-        reproduction: A :class:`~fcc_pin.experiments.reproduce.Reproduction`.
+        findings: What to draw, from :func:`~fcc_pin.experiments.analysis.analyse`.
         directory: Output directory, e.g. ``<out>/figures``.
-        studies: Optional studies (one ``study_<key>.png`` each).
-        transients: Optional transients (``transient_<start>.png``, ``convergence.png``).
     """
     directory = Path(directory)
-    jobs: list[Job] = []
+    reproduction = findings.reproduction
+    jobs: list[FigureJob] = []
     for scenario in reproduction.results:
-        jobs += _scenario_jobs(reproduction, scenario, directory)
-    summary = Reproduction(base=reproduction.base, metrics=reproduction.metrics)
-    jobs.append(Job(_summary_figures, (summary, directory), cost=_COST_SUMMARY))
-    if studies is not None:
-        jobs += [Job(_study_figure, (s, directory), _COST_STUDY) for s in studies.studies.values()]
-    if transients is not None:
-        jobs.append(Job(_transient_figures, (transients, directory), cost=_COST_TRANSIENTS))
-    jobs.append(Job(_tde_error_figure, (_tde_error_runs(reproduction), directory), _COST_TDE_ERROR))
+        jobs += _scenario_jobs(findings, scenario, directory)
+    summary = (reproduction.metrics, findings.gains, directory)
+    jobs.append(FigureJob(_summary_figures, summary, _COST_SUMMARY))
+    if findings.studies is not None:
+        jobs += [FigureJob(_study_figure, (s, directory), _COST_STUDY)
+                 for s in findings.studies.studies.values()]  # fmt: skip
+    if findings.transients is not None:
+        args = (findings.transients, findings.transient_samples, directory)
+        jobs.append(FigureJob(_transient_figures, args, cost=_COST_TRANSIENTS))
+    jobs.append(FigureJob(_tde_error_figure, (findings.tde_figure, directory), _COST_TDE_ERROR))
     return jobs
 
 
-def _tde_error_runs(reproduction: Reproduction) -> Reproduction:
-    """The runs :func:`~fcc_pin.report.dynamics_figures.figure_tde_error` draws.
+def write_figures(findings: Findings, directory: str | os.PathLike[str]) -> list[Path]:
+    """Write every figure of the report (see :func:`figure_jobs`) here, in order.
 
-    TDC and FCC under significant friction (its default scenario), not every run.
-    """
-    by = reproduction.results.get("significant", {})
-    runs = {name: by[name] for name in ("tdc", "fcc") if name in by}
-    return Reproduction(base=reproduction.base, results={"significant": runs} if runs else {})
-
-
-def render_figures(
-    reproduction: Reproduction,
-    directory: str | os.PathLike[str],
-    studies: Studies | None = None,
-    transients: Transients | None = None,
-    executor: Executor | None = None,
-) -> list[Path]:
-    """Write every figure (see :func:`figure_jobs`), in parallel when given an executor.
+    Args:
+        findings: What to draw.
+        directory: Output directory (created if missing), e.g. ``<out>/figures``.
 
     Returns:
-        All PNG paths written, in :func:`~fcc_pin.report.figures.write_all_figures` order.
+        All PNG paths written, in :func:`figure_jobs` order.
     """
-    jobs = figure_jobs(reproduction, directory, studies, transients)
-    return [path for paths in run_jobs(jobs, executor) for path in paths]
+    return [path for job in figure_jobs(findings, directory) for path in job.fn(*job.args)]

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from fcc_pin.experiments.reproduce import SCENARIOS, Reproduction
+from fcc_pin.experiments.analysis.findings import SCENARIOS, Reproduction
 from fcc_pin.report.format import image, joint_cols, num, pct, table, yes_no
 from fcc_pin.report.labels import (
     FIGURE_KINDS,
@@ -23,7 +23,7 @@ from fcc_pin.report.labels import (
 )
 
 if TYPE_CHECKING:
-    from fcc_pin.experiments.studies import Studies
+    from fcc_pin.experiments.analysis.findings import Studies
     from fcc_pin.model.check import ModelCheckReport
 
 __all__ = ["metrics_rows", "model_check_section", "results_section", "study_section"]

@@ -12,7 +12,7 @@ import numpy as np
 from fcc_pin.config import RunConfig, config_to_dict
 from fcc_pin.controllers import CONTROLLERS
 from fcc_pin.controllers.fuzzy import uniform_partition
-from fcc_pin.experiments.reproduce import SCENARIOS, VARIANTS, Reproduction
+from fcc_pin.experiments.analysis.findings import SCENARIOS, VARIANTS, Reproduction
 from fcc_pin.loop.trajectory import make_trajectory
 from fcc_pin.model.robot import load_robot_from_config
 from fcc_pin.report.format import num, table

@@ -25,7 +25,10 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["Boundary", "Search", "run_searches"]
+__all__ = ["ETA_RANGE", "Boundary", "Search", "run_searches"]
+
+ETA_RANGE = (1.0, 1e8)
+"""Search range of η (1/s²), shared by the boundary and the region searches."""
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,7 @@ from typing import Any
 
 from fcc_pin.config import RunConfig, config_from_dict, config_to_dict
 from fcc_pin.errors import ConfigError
-from fcc_pin.experiments.stability.bisection import Boundary, Search, run_searches
+from fcc_pin.experiments.stability.bisection import ETA_RANGE, Boundary, Search, run_searches
 from fcc_pin.experiments.stability.linear import loop_model
 from fcc_pin.experiments.stability.predict import Predictor
 from fcc_pin.experiments.stability.simulated import Evaluator, Point
@@ -55,8 +55,6 @@ DEFAULT_RTOL = 0.05
 DEFAULT_K = 3
 """Candidates per search and round."""
 
-ETA_RANGE = (1.0, 1e8)
-"""Search range of η (1/s²)."""
 SCALE_RANGE = (1e-3, 1e2)
 """Search range of the M̄ factor c."""
 DELAY_RANGE = (0, 32)

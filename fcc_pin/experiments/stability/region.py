@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from fcc_pin.experiments.stability.bisection import Boundary, Search, run_searches
+from fcc_pin.experiments.stability.bisection import ETA_RANGE, Boundary, Search, run_searches
 from fcc_pin.experiments.stability.simulated import Evaluator, Point
 
 __all__ = ["GRID_ETAS", "GRID_PERIODS", "Region", "run_region"]
@@ -94,8 +94,6 @@ def run_region(
         simulated: The simulated boundaries (keys as in :func:`~.boundaries.run_stability`).
         progress: Called with one-line messages.
     """
-    from fcc_pin.experiments.stability.boundaries import ETA_RANGE
-
     nominal = setup.nominal
     L0 = float(nominal["period"])
     s0 = float(np.atleast_1d(nominal["s_max"])[0])

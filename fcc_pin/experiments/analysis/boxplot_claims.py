@@ -15,10 +15,9 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from fcc_pin.experiments.analysis.findings import PAPER_TRIO, Claim
 from fcc_pin.loop.result import Result
-from fcc_pin.report.comparison import PAPER_TRIO
-from fcc_pin.report.format import mean, num
-from fcc_pin.report.labels import controller_label
+from fcc_pin.text import controller_label, mean, num
 
 __all__ = ["WHISKER_IQR", "box_stats", "boxplot_claims"]
 
@@ -51,8 +50,8 @@ def box_stats(error: np.ndarray) -> dict[str, float]:
     }
 
 
-def _row(claim: str, quote: str, measured: str, holds: bool | None) -> dict:
-    return {"claim": claim, "where": _Q, "quote": quote, "measured": measured, "holds": holds}
+def _row(claim: str, quote: str, measured: str, holds: bool | None) -> Claim:
+    return Claim(claim, _Q, quote, measured, holds)
 
 
 def _per_joint(stats: Mapping[str, list[dict[str, float]]], key: str, fmt=num) -> str:  # noqa: ANN001
@@ -62,15 +61,14 @@ def _per_joint(stats: Mapping[str, list[dict[str, float]]], key: str, fmt=num) -
     )
 
 
-def boxplot_claims(results: Mapping[str, Result]) -> list[dict]:
+def boxplot_claims(results: Mapping[str, Result]) -> list[Claim]:
     """The Fig. 14 claims on the significant-friction runs (all samples).
 
     Args:
         results: Controller → result of the ``significant`` scenario.
 
     Returns:
-        Claim rows (see :func:`fcc_pin.report.claims.claim_row`); none when TDC, NTSM
-        and FCC were not all run.
+        The claims; none when TDC, NTSM and FCC were not all run.
     """
     if not all(n in results for n in PAPER_TRIO):
         return []

@@ -1,53 +1,49 @@
 """Our reproduction criteria: checks we set ourselves, not claims of the paper.
 
 The paper compares three controllers (TDC, NTSM, FCC) and never ran IVF, FLS, CTC or a
-tuned FCC, nor does it say how close a reproduction should come. These rows are ours and
-are kept apart from :mod:`~fcc_pin.report.claims`; the report's summary counts only the
-paper's claims.
+tuned FCC, nor does it say how close a reproduction should come. These criteria are ours
+and are kept apart from :mod:`~fcc_pin.experiments.analysis.claims`; the report's summary
+counts only the paper's claims.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
 
+from fcc_pin.experiments.analysis.claims import FRICTION_SCENARIOS, best_in_all
+from fcc_pin.experiments.analysis.comparison import fcc_gains, orderings
+from fcc_pin.experiments.analysis.findings import Criterion
 from fcc_pin.experiments.metrics import Metrics
 from fcc_pin.experiments.reproduce import PAPER, Reproduction
-from fcc_pin.report.claims import FRICTION_SCENARIOS, best_in_all
-from fcc_pin.report.comparison import fcc_gains, orderings
-from fcc_pin.report.format import label_list, yes_no
-from fcc_pin.report.labels import controller_label, controller_order
+from fcc_pin.text import controller_label, controller_order, label_list, yes_no
 
 __all__ = ["CLOSE_PP", "criteria_table"]
 
 CLOSE_PP = 5.0
 """Our improvement is "close to the paper's" within this many percentage points."""
 
-Criterion = dict[str, Any]
-"""A row: ``criterion``, ``measured`` (text) and ``holds``."""
-
 _ByScenario = Mapping[str, Mapping[str, Metrics]]
 
 
 def _row(criterion: str, measured: str, holds: bool | None) -> Criterion:
-    return {"criterion": criterion, "measured": measured, "holds": holds}
+    return Criterion(criterion, measured, holds)
 
 
-def criteria_table(reproduction: Reproduction) -> list[Criterion]:
+def criteria_table(reproduction: Reproduction) -> tuple[Criterion, ...]:
     """Our reproduction criteria, each with what we measured and a verdict.
 
     Args:
         reproduction: A :class:`~fcc_pin.experiments.reproduce.Reproduction`.
 
     Returns:
-        Rows with ``criterion``, ``measured`` and ``holds`` (``None``: not testable).
+        The criteria (``holds`` ``None``: not testable).
     """
     metrics = reproduction.metrics
-    return [
+    return (
         *_fcc_best_of_all(metrics),
         *_tuned_fcc(metrics),
         *_percentages(fcc_gains(reproduction)),
-    ]
+    )
 
 
 def _fcc_best_of_all(metrics: _ByScenario) -> list[Criterion]:

@@ -7,10 +7,10 @@ from typing import Any
 
 import numpy as np
 
+from fcc_pin.experiments.analysis.findings import PAPER_TRIO, PaperNumber
 from fcc_pin.experiments.metrics import Metrics
 from fcc_pin.experiments.reproduce import PAPER, Reproduction
-from fcc_pin.report.format import is_finite, mean, num
-from fcc_pin.report.labels import controller_label
+from fcc_pin.text import controller_label, is_finite, mean, num
 
 __all__ = [
     "PAPER_TRIO",
@@ -20,9 +20,6 @@ __all__ = [
     "paper_comparison",
     "paper_mean_of_scenarios",
 ]
-
-PAPER_TRIO: tuple[str, ...] = ("tdc", "ntsm", "fcc")
-"""The controllers the paper compares."""
 
 _Compared = tuple[str, float | None, str]
 """``(quantity, ours, note)`` of one published number."""
@@ -64,17 +61,16 @@ def orderings(metrics: Mapping[str, Metrics], field: str = "RMS") -> list[str]:
 
 def paper_comparison(
     reproduction: Reproduction, paper: Mapping[str, Any] | None = None
-) -> list[dict[str, Any]]:
-    """One row per number the paper publishes: key, quantity, paper, ours, ratio, note.
+) -> tuple[PaperNumber, ...]:
+    """One :class:`~.findings.PaperNumber` per number the paper publishes.
 
     Args:
         reproduction: A :class:`~fcc_pin.experiments.reproduce.Reproduction`.
         paper: Published numbers (default :data:`fcc_pin.experiments.reproduce.PAPER`).
 
     Returns:
-        Rows with ``key`` (dotted, see :func:`flatten_paper`), ``quantity``, ``paper``,
-        ``ours`` (``None`` when we did not run what it needs), ``ratio`` (ours/paper)
-        and ``note``.
+        In :func:`flatten_paper` order; ``ours`` is ``None`` when we did not run what the
+        number needs.
     """
     paper = PAPER if paper is None else paper
     gains = fcc_gains(reproduction)
@@ -82,17 +78,8 @@ def paper_comparison(
     for key, value in flatten_paper(paper):
         quantity, ours, note = _compare(reproduction, paper, gains, key)
         ratio = ours / value if ours is not None and is_finite(ours) and value != 0 else None
-        rows.append(
-            {
-                "key": key,
-                "quantity": quantity,
-                "paper": value,
-                "ours": ours,
-                "ratio": ratio,
-                "note": note,
-            }
-        )
-    return rows
+        rows.append(PaperNumber(key, quantity, value, ours, ratio, note))
+    return tuple(rows)
 
 
 def _compare(

@@ -9,130 +9,91 @@ of :mod:`fcc_pin.experiments.inputs`.
 
 from __future__ import annotations
 
-import weakref
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fcc_pin.experiments.inputs import input_smoothness
-from fcc_pin.experiments.metrics import window_slice
-from fcc_pin.experiments.reproduce import Reproduction
-from fcc_pin.experiments.tde_error import tde_error_stats
+from fcc_pin.experiments.analysis.findings import (
+    PAPER_TRIO,
+    PEAK_LIMIT,
+    SMOOTH_TV_LIMIT,
+    Claim,
+    InputSmoothness,
+    TdeStatistics,
+)
 from fcc_pin.experiments.transient import BAND_RAD, CONVERGENCE_FRACTION
-from fcc_pin.loop.result import Result
-from fcc_pin.report.comparison import PAPER_TRIO
-from fcc_pin.report.format import num
-from fcc_pin.report.labels import controller_label
+from fcc_pin.text import controller_label, num
 
 if TYPE_CHECKING:
     from fcc_pin.experiments.transient import Transients
 
-__all__ = [
-    "PEAK_LIMIT",
-    "SMOOTH_TV_LIMIT",
-    "dynamics_claims",
-    "input_claims",
-    "smoothness",
-    "tde_stats",
-]
+__all__ = ["dynamics_claims", "input_claims"]
 
-SMOOTH_TV_LIMIT = 2.0
-"""An input is smooth (no jitter) when its total variation is ≤ this × the ideal torque's."""
-
-PEAK_LIMIT = 1.1
-"""An input is constrained when max|u| ≤ this × the ideal torque's and nothing is clipped."""
-
-_CACHE: dict[tuple[int, str], tuple[weakref.ref, dict[str, np.ndarray]]] = {}
-_CACHE_SIZE = 512
+_Smoothness = Mapping[tuple[str, str], InputSmoothness]
+_Tde = Mapping[tuple[str, str], TdeStatistics]
 
 
-def _cached(result: Result, kind: str) -> dict[str, np.ndarray]:
-    """Smoothness or TDE statistics of ``result`` over its metrics window, computed once.
-
-    The cache holds weak references only, so it keeps no result alive.
-    """
-    key = (id(result), kind)
-    hit = _CACHE.get(key)
-    if hit is None or hit[0]() is not result:
-        w = window_slice(result)
-        value = (
-            input_smoothness(result, w)
-            if kind == "inputs"
-            else tde_error_stats(result, float(result.t[w.start]))
-        )
-        if len(_CACHE) >= _CACHE_SIZE:
-            _CACHE.clear()
-        _CACHE[key] = hit = (weakref.ref(result), value)
-    return hit[1]
-
-
-def smoothness(result: Result) -> dict[str, np.ndarray]:
-    """:func:`~fcc_pin.experiments.inputs.input_smoothness` over the metrics window."""
-    return _cached(result, "inputs")
-
-
-def tde_stats(result: Result) -> dict[str, np.ndarray]:
-    """:func:`~fcc_pin.experiments.tde_error.tde_error_stats` over the metrics window."""
-    return _cached(result, "tde")
-
-
-def _row(claim: str, where: str, quote: str, measured: str, holds: bool | None) -> dict:
-    return {"claim": claim, "where": where, "quote": quote, "measured": measured, "holds": holds}
+def _row(claim: str, where: str, quote: str, measured: str, holds: bool | None) -> Claim:
+    return Claim(claim, where, quote, measured, holds)
 
 
 def _input_row(
-    results: Mapping[str, Result], names: tuple[str, ...], claim: str, where: str, quote: str,
-    constrained: bool,
-) -> dict[str, Any]:  # fmt: skip
+    smoothness: _Smoothness, scenario: str, names: tuple[str, ...], claim: str, where: str,
+    quote: str, constrained: bool,
+) -> Claim:  # fmt: skip
     """One input claim: every named run smooth (and, if asked, constrained)."""
-    if not all(n in results for n in names):
+    if not all((scenario, n) in smoothness for n in names):
         return _row(claim, where, quote, "not run", None)
     parts, ok = [], True
     for n in names:
-        st = smoothness(results[n])
-        ok &= bool(np.all(st["tv_ratio"] <= SMOOTH_TV_LIMIT))
-        text = f"{controller_label(n)} TV/TV* {', '.join(f'{x:.2f}' for x in st['tv_ratio'])}"
+        st = smoothness[(scenario, n)]
+        ok &= st.smooth
+        text = f"{controller_label(n)} TV/TV* {', '.join(f'{x:.2f}' for x in st.tv_ratio)}"
         if constrained:
-            ok &= bool(np.all(st["peak_ratio"] <= PEAK_LIMIT) and not np.any(st["clipped"]))
+            ok &= st.constrained
             text += (
-                f", peak/peak* {', '.join(f'{x:.3f}' for x in st['peak_ratio'])}, "
-                f"clipped {int(np.sum(st['clipped']))}"
+                f", peak/peak* {', '.join(f'{x:.3f}' for x in st.peak_ratio)}, "
+                f"clipped {int(np.sum(st.clipped))}"
             )
         parts.append(text)
     return _row(claim, where, quote, "; ".join(parts), ok)
 
 
-def input_claims(reproduction: Reproduction) -> list[dict[str, Any]]:
+def input_claims(smoothness: _Smoothness) -> list[Claim]:
     """§4.1–4.3: the control inputs are smooth (no jitter) and constrained.
 
     Smooth: total variation of u over the metrics window ≤ :data:`SMOOTH_TV_LIMIT` × that
     of the ideal torque u*; constrained: also max|u| ≤ :data:`PEAK_LIMIT` × max|u*| and no
     clipped sample (our definitions).
+
+    Args:
+        smoothness: Per ``(scenario, controller)``, from
+            :func:`~fcc_pin.experiments.analysis.statistics.input_statistics`.
     """
-    res = reproduction.results
+    res = smoothness
     smooth = f"TV(u) ≤ {SMOOTH_TV_LIMIT:g}× TV(u*)"
     bound = f"{smooth}, max|u| ≤ {PEAK_LIMIT:g}× max|u*|, no clipping"
     return [
-        _input_row(res.get("none", {}), ("fcc",),
+        _input_row(res, "none", ("fcc",),
                    f"`none`: FCC's control inputs have no jitter ({smooth})", "4.1",
                    "Figure 4 demonstrates that there is no jitter in the control inputs of the "
                    "two joints.", False),
-        _input_row(res.get("none", {}), ("ntsm",),
+        _input_row(res, "none", ("ntsm",),
                    f"`none`: NTSM avoids control jitter ({smooth})", "4.1",
                    "the NTSM algorithm achieves high-precision tracking while also avoiding "
                    "control jitter.", False),
-        _input_row(res.get("normal", {}), ("fcc",),
+        _input_row(res, "normal", ("fcc",),
                    f"`normal`: FCC's input is smooth and limited ({bound})", "4.2",
                    "Figure 8 shows the control input voltage of the FCC, which is both smooth "
                    "and limited.", True),
-        _input_row(res.get("significant", {}), PAPER_TRIO,
+        _input_row(res, "significant", PAPER_TRIO,
                    f"`significant`: all three inputs are smooth and constrained ({bound})",
                    "4.3", "their input voltage remains smooth and constrained.", True),
     ]  # fmt: skip
 
 
-def _best_transient(transients: Transients) -> dict[str, Any]:
+def _best_transient(transients: Transients) -> Claim:
     """§4.3: FCC has the smallest first-cycle peak and settling time (significant friction)."""
     claim = (
         "`significant`: FCC has the best transient of the three (smallest first-cycle peak "
@@ -172,7 +133,7 @@ def _seconds(x: float) -> str:
     return "never" if not np.isfinite(x) else f"{x:.3f} s"
 
 
-def _convergence_rows(transients: Transients) -> list[dict[str, Any]]:
+def _convergence_rows(transients: Transients) -> list[Claim]:
     """§4.3 and §5: FCC converges faster than TDC, one row per start."""
     quote = (
         "the proposed method effectively suppresses TDE errors and provides a faster "
@@ -199,7 +160,7 @@ def _convergence_rows(transients: Transients) -> list[dict[str, Any]]:
     return rows
 
 
-def _tde_row(reproduction: Reproduction) -> dict[str, Any]:
+def _tde_row(tde: _Tde, scenarios: list[str]) -> Claim:
     """§5: FCC suppresses TDE errors: RMS(δ − f) of FCC < RMS(δ) of TDC, every case."""
     claim = (
         "FCC suppresses the TDE error: the residual δ − f that drives its error dynamics "
@@ -209,26 +170,28 @@ def _tde_row(reproduction: Reproduction) -> dict[str, Any]:
         "Compared to existing TDC methods, the proposed method effectively suppresses TDE errors"
     )
     parts, ok = [], True
-    for s, by in reproduction.results.items():
-        if "fcc" not in by or "tdc" not in by:
+    for s in scenarios:
+        if (s, "fcc") not in tde or (s, "tdc") not in tde:
             continue
-        f, t = tde_stats(by["fcc"]), tde_stats(by["tdc"])
-        ok &= bool(np.all(f["rms_residual"] < t["rms_delta"]))
+        f, t = tde[(s, "fcc")], tde[(s, "tdc")]
+        ok &= bool(np.all(f.rms_residual < t.rms_delta))
         parts.append(
-            f"`{s}`: RMS δ−f FCC {', '.join(num(x, 3) for x in f['rms_residual'])} vs δ TDC "
-            f"{', '.join(num(x, 3) for x in t['rms_delta'])} rad/s² (FCC's own δ "
-            f"{', '.join(num(x, 3) for x in f['rms_delta'])})"
+            f"`{s}`: RMS δ−f FCC {', '.join(num(x, 3) for x in f.rms_residual)} vs δ TDC "
+            f"{', '.join(num(x, 3) for x in t.rms_delta)} rad/s² (FCC's own δ "
+            f"{', '.join(num(x, 3) for x in f.rms_delta)})"
         )
     return _row(claim, "5", quote, "; ".join(parts) or "not run", bool(ok) if parts else None)
 
 
 def dynamics_claims(
-    reproduction: Reproduction, transients: Transients | None
-) -> list[dict[str, Any]]:
+    tde: _Tde, scenarios: list[str], transients: Transients | None
+) -> list[Claim]:
     """The transient (§4.3), convergence (§4.3, §5) and TDE-error (§5) claims.
 
     Args:
-        reproduction: A :class:`~fcc_pin.experiments.reproduce.Reproduction`.
+        tde: Per ``(scenario, controller)``, from
+            :func:`~fcc_pin.experiments.analysis.statistics.tde_statistics`.
+        scenarios: The reproduction's scenarios, in its order.
         transients: Its transient runs; ``None`` makes those claims "not testable".
     """
     if transients is None:
@@ -240,4 +203,4 @@ def dynamics_claims(
         ]  # fmt: skip
     else:
         rows = [_best_transient(transients), *_convergence_rows(transients)]
-    return [*rows, _tde_row(reproduction)]
+    return [*rows, _tde_row(tde, scenarios)]

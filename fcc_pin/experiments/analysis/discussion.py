@@ -10,20 +10,24 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from fcc_pin.experiments.analysis.comparison import (
+    fcc_gains,
+    orderings,
+    paper_mean_of_scenarios,
+)
+from fcc_pin.experiments.analysis.findings import PAPER_TRIO
 from fcc_pin.experiments.metrics import Metrics
 from fcc_pin.experiments.reproduce import PAPER, Reproduction
 from fcc_pin.loop.result import Result
-from fcc_pin.report.comparison import PAPER_TRIO, fcc_gains, orderings, paper_mean_of_scenarios
-from fcc_pin.report.format import mean, num
-from fcc_pin.report.labels import controller_label, controller_order
+from fcc_pin.text import controller_label, controller_order, mean, num
 
 __all__ = ["discussion"]
 
 _ByScenario = Mapping[str, Mapping[str, Metrics]]
 
 
-def discussion(reproduction: Reproduction) -> list[str]:
-    """Sentences computed from the measured numbers only (Markdown, one per bullet).
+def discussion(reproduction: Reproduction) -> tuple[str, ...]:
+    """Sentences computed from the measured numbers only (one per bullet of the report).
 
     Every sentence is conditional on the data: when a comparison goes the other way
     the sentence says so.
@@ -37,7 +41,7 @@ def discussion(reproduction: Reproduction) -> list[str]:
     """
     metrics = reproduction.metrics
     gains = fcc_gains(reproduction)
-    return [
+    return (
         *_lowest_counts(metrics),
         *_spread_per_scenario(metrics),
         *_improvement_sentences(gains),
@@ -47,7 +51,7 @@ def discussion(reproduction: Reproduction) -> list[str]:
         *_other_controller_sentences(metrics),
         *_missing_sentence(metrics),
         _clipping_sentence(reproduction.results),
-    ]
+    )
 
 
 def _lowest_counts(metrics: _ByScenario) -> list[str]:

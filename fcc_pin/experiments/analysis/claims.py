@@ -1,42 +1,45 @@
 """The paper's claims about its Section 4 and 5, each quoted and checked against our data.
 
 :func:`claims_table` assembles one small check per claim (or group of claims, e.g. one per
-joint). Every row carries the paper's section and its words, what we measured and a
+joint). Every claim carries the paper's section and its words, what we measured and a
 verdict: ``True``/``False``, or ``None`` when the data to test it was not run. Only the
 paper's own claims are here; our reproduction criteria are in
-:mod:`~fcc_pin.report.criteria`. The claims on the transient, convergence, TDE error and
-control inputs are in :mod:`~fcc_pin.report.dynamics_claims`; those on the box plots of
-Fig. 14 in :mod:`~fcc_pin.report.boxplot_claims`.
+:mod:`~fcc_pin.experiments.analysis.criteria`. The claims on the transient, convergence,
+TDE error and control inputs are in :mod:`~fcc_pin.experiments.analysis.dynamics_claims`;
+those on the box plots of Fig. 14 in :mod:`~fcc_pin.experiments.analysis.boxplot_claims`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from fcc_pin.experiments.analysis.boxplot_claims import boxplot_claims
+from fcc_pin.experiments.analysis.comparison import fcc_gains
+from fcc_pin.experiments.analysis.dynamics_claims import dynamics_claims, input_claims
+from fcc_pin.experiments.analysis.findings import (
+    PAPER_TRIO,
+    Claim,
+    InputSmoothness,
+    TdeStatistics,
+)
+from fcc_pin.experiments.analysis.statistics import input_statistics, tde_statistics
 from fcc_pin.experiments.metrics import Metrics
 from fcc_pin.experiments.reproduce import PAPER, Reproduction
-from fcc_pin.report.boxplot_claims import boxplot_claims
-from fcc_pin.report.comparison import PAPER_TRIO, fcc_gains
-from fcc_pin.report.dynamics_claims import dynamics_claims, input_claims
-from fcc_pin.report.format import label_list, mean, num, pct, yes_no
-from fcc_pin.report.labels import controller_label
+from fcc_pin.text import controller_label, label_list, mean, num, pct, yes_no
 
 if TYPE_CHECKING:
     from fcc_pin.experiments.transient import Transients
 
-__all__ = ["FRICTION_SCENARIOS", "MAX_ERROR_FACTOR", "Claim", "claim_row", "claims_table"]
+__all__ = ["FRICTION_SCENARIOS", "MAX_ERROR_FACTOR", "best_in_all", "claim_row", "claims_table"]
 
 FRICTION_SCENARIOS: tuple[str, ...] = ("normal", "significant")
 """The scenarios with friction."""
 
 MAX_ERROR_FACTOR = 2.0
 """The paper's "approximately 0.01 rad" holds when ours is within this factor of it."""
-
-Claim = dict[str, Any]
-"""A row: ``claim``, ``where`` (paper section), ``quote``, ``measured`` and ``holds``."""
 
 _ByScenario = Mapping[str, Mapping[str, Metrics]]
 
@@ -51,33 +54,46 @@ def claim_row(claim: str, where: str, quote: str, measured: str, holds: bool | N
         measured: What we measured (text computed from the data).
         holds: The verdict; ``None`` when not testable with the runs made.
     """
-    return {"claim": claim, "where": where, "quote": quote, "measured": measured, "holds": holds}
+    return Claim(claim, where, quote, measured, holds)
 
 
-def claims_table(reproduction: Reproduction, transients: Transients | None = None) -> list[Claim]:
+def claims_table(
+    reproduction: Reproduction,
+    transients: Transients | None = None,
+    smoothness: Mapping[tuple[str, str], InputSmoothness] | None = None,
+    tde: Mapping[tuple[str, str], TdeStatistics] | None = None,
+) -> tuple[Claim, ...]:
     """The paper's claims, each with its section, quote, our measurement and a verdict.
 
     Args:
         reproduction: A :class:`~fcc_pin.experiments.reproduce.Reproduction`.
         transients: Optional :class:`~fcc_pin.experiments.transient.Transients`; without
             it the transient and convergence claims are "not testable".
+        smoothness: The runs' input smoothness
+            (:func:`~fcc_pin.experiments.analysis.statistics.input_statistics`, computed
+            when not given).
+        tde: The runs' TDE statistics
+            (:func:`~fcc_pin.experiments.analysis.statistics.tde_statistics`, computed
+            when not given).
 
     Returns:
-        Rows as :func:`claim_row` makes them, in the paper's order.
+        The claims in the paper's order.
     """
     metrics = reproduction.metrics
     gains = fcc_gains(reproduction)
-    return [
+    smoothness = input_statistics(reproduction) if smoothness is None else smoothness
+    tde = tde_statistics(reproduction) if tde is None else tde
+    return (
         *_no_friction_claim(metrics),
         *_max_error_claim(reproduction),
-        *input_claims(reproduction),
+        *input_claims(smoothness),
         *_fcc_best_claims(metrics),
         *_fcc_beats_ntsm_claim(metrics),
         *_tdc_worst_claim(metrics),
         *_growth_claims(gains),
-        *dynamics_claims(reproduction, transients),
+        *dynamics_claims(tde, list(reproduction.results), transients),
         *boxplot_claims(reproduction.results.get("significant", {})),
-    ]
+    )
 
 
 def _no_friction_claim(metrics: _ByScenario) -> list[Claim]:
