@@ -22,6 +22,7 @@ __all__ = [
     "mean",
     "num",
     "pct",
+    "stable",
     "yes_no",
 ]
 
@@ -116,3 +117,8 @@ def mean(values: Sequence[float]) -> float:
     """Mean of ``values``, NaN when empty."""
     arr = np.asarray(values, dtype=float)
     return float(np.mean(arr)) if arr.size else math.nan
+
+
+def stable(status: str) -> bool:
+    """Whether a run's status word (``"stable"``, ``"diverged …"``, …) counts as stable."""
+    return status.startswith("stable")

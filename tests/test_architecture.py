@@ -2,8 +2,10 @@
 
 Each module's ``fcc_pin`` imports — at the top or inside functions — are read with
 :mod:`ast` and checked against the stage rules: model → plant → loop ← controllers →
-experiments → report / viz, with the shared ``errors``, ``vectors`` and ``config`` below
-everything and the CLI and ``fcc_pin/__init__`` on top.
+experiments → report / viz, with the shared ``errors``, ``vectors``, ``text`` and
+``config`` below everything and the CLI and ``fcc_pin/__init__`` on top. Inside the
+package no module imports itself back through others (no import cycle), and the report
+sees the experiments only through the analysis stage's findings.
 """
 
 import ast
@@ -12,10 +14,11 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "fcc_pin"
-SHARED = {"errors", "vectors"}
+SHARED = {"errors", "vectors", "text"}
 ALLOWED: dict[str, set[str]] = {
     "errors": set(),
     "vectors": {"errors"},
+    "text": set(),
     "controllers": SHARED | {"controllers"},
     "config": SHARED | {"config", "controllers"},
     "model": SHARED | {"model"},
@@ -176,3 +179,56 @@ def test_no_import_cycle_anywhere_in_the_package():
     graph = {name: imported_modules(name) for name in ALL_MODULES}
     assert sum(len(v) for v in graph.values()) > 100  # the graph was read
     assert import_cycles(graph) == []
+
+
+FINDINGS = "fcc_pin.experiments.analysis.findings"
+"""The report's one window on the experiments: the findings' types."""
+
+OTHER_COMMANDS = {"fcc_pin.report.sweep_figures", "fcc_pin.report.stability_figures"}
+"""Figures of ``fcc-pin sweep`` and ``fcc-pin stability``, which still read their commands'
+typed results and table helpers directly (no findings for them yet)."""
+
+
+def _experiments_imports(name: str) -> set[str]:
+    """Every ``fcc_pin.experiments`` module ``name`` imports, ``TYPE_CHECKING`` included."""
+    tree = ast.parse(ALL_MODULES[name].read_text(encoding="utf-8"))
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            targets = [node.module]
+        elif isinstance(node, ast.Import):
+            targets = [a.name for a in node.names]
+        else:
+            continue
+        found.update(t for t in targets if t.startswith("fcc_pin.experiments"))
+    return found
+
+
+def test_the_report_imports_from_the_experiments_only_the_findings():
+    report = sorted(n for n in ALL_MODULES if n.startswith("fcc_pin.report"))
+    assert len(report) > 15
+    leaks = {n: sorted(_experiments_imports(n) - {FINDINGS})
+             for n in report if n not in OTHER_COMMANDS}  # fmt: skip
+    assert {n: v for n, v in leaks.items() if v} == {}
+    # the reproduction's report path does use it: the rule is not met by importing nothing
+    assert _experiments_imports("fcc_pin.report.markdown") == {FINDINGS}
+
+
+def test_findings_are_frozen_dataclasses():
+    import dataclasses
+
+    from fcc_pin.experiments.analysis import findings
+
+    types = [getattr(findings, n) for n in ("Claim", "Criterion", "PaperNumber",
+             "InputSmoothness", "TdeStatistics", "TdeFigure", "VarReading", "VarArgument",
+             "Findings")]  # fmt: skip
+    for cls in types:
+        assert dataclasses.is_dataclass(cls), cls
+        assert cls.__dataclass_params__.frozen, cls
+
+
+def test_no_module_level_cache_in_the_report():
+    for name in (n for n in ALL_MODULES if n.startswith("fcc_pin.report")):
+        text = ALL_MODULES[name].read_text(encoding="utf-8")
+        assert "weakref" not in text and "lru_cache" not in text and "_CACHE" not in text, name
+

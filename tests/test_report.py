@@ -15,28 +15,35 @@ import pytest
 from fcc_pin.config import load_config
 from fcc_pin.controllers import CONTROLLERS
 from fcc_pin.errors import FccPinError
-from fcc_pin.experiments.reproduce import PAPER, Reproduction, process_pool, run_reproduction
+from fcc_pin.experiments.analysis import (
+    analyse,
+    claims_table,
+    criteria_table,
+    flatten_paper,
+    orderings,
+    paper_comparison,
+)
+from fcc_pin.experiments.analysis.findings import Claim
+from fcc_pin.experiments.reproduce import (
+    PAPER,
+    Job,
+    Reproduction,
+    process_pool,
+    run_jobs,
+    run_reproduction,
+)
 from fcc_pin.experiments.studies import STUDY_KEYS, InlineExecutor, run_studies
 from fcc_pin.experiments.transient import run_transients
 from fcc_pin.model.check import check_model
 from fcc_pin.model.robot import load_robot_from_config
-from fcc_pin.report import (
-    claims_table,
-    criteria_table,
-    flatten_paper,
-    html_page,
-    markdown_to_html,
-    orderings,
-    paper_comparison,
-    write_report,
-)
+from fcc_pin.report import html_page, markdown_to_html, write_report
 from fcc_pin.report.figures import (
     FIGURE_KINDS,
     controller_label,
     decimate_minmax,
-    write_all_figures,
     write_scenario_figures,
 )
+from fcc_pin.report.render import figure_jobs, write_figures
 from fcc_pin.viz.export import write_animations
 
 QUICK = ["sim.duration=4", "metrics.window_periods=0.5"]
@@ -65,12 +72,14 @@ def written(tmp_path_factory: pytest.TempPathFactory) -> dict:
     rep = _quick_reproduction()
     studies = run_studies(rep.base, quick=True)  # default: 2-process spawn pool
     transients = run_transients(rep.base, reproduction=rep)
-    figures = write_all_figures(rep, out / "figures", studies=studies, transients=transients)
-    md, html_path = write_report(
-        rep, studies, check_model(n_states=50), out, figures, transients=transients
+    findings = analyse(
+        rep, transients=transients, studies=studies, model_check=check_model(n_states=50)
     )
+    figures = write_figures(findings, out / "figures")
+    md, html_path = write_report(findings, out, figures)
     return {
         "rep": rep,
+        "findings": findings,
         "studies": studies,
         "transients": transients,
         "figures": figures,
@@ -110,8 +119,8 @@ def test_a_process_pool_draws_the_same_figures_in_the_same_order(
 ) -> None:
     rep, serial = written["rep"], written["figures"]
     with process_pool(2) as pool:
-        figures = write_all_figures(rep, tmp_path / "figures", studies=written["studies"],
-                                    transients=written["transients"], executor=pool)  # fmt: skip
+        jobs = [Job(*job) for job in figure_jobs(written["findings"], tmp_path / "figures")]
+        figures = [path for paths in run_jobs(jobs, pool) for path in paths]
         pages = write_animations(rep, tmp_path, executor=pool)
     assert [p.name for p in figures] == [p.name for p in serial]
     for ours, theirs in zip(figures, serial, strict=True):
@@ -124,20 +133,20 @@ def test_report_has_a_row_for_every_published_number(written: dict) -> None:
     md = written["md"]
     keys = flatten_paper(PAPER)
     assert len(keys) >= 13
-    comparison = {r["key"]: r for r in paper_comparison(written["rep"])}
+    comparison = {r.key: r for r in paper_comparison(written["rep"])}
     for key, value in keys:
         rows = [line for line in md.splitlines() if line.startswith(f"| `{key}` |")]
         assert len(rows) == 1, key
         cells = [c.strip() for c in re.split(r"(?<!\\)\|", rows[0])[1:-1]]
         assert float(cells[2]) == pytest.approx(value, rel=1e-6), key
-        ours = comparison[key]["ours"]
+        ours = comparison[key].ours
         assert ours is not None and np.isfinite(ours), key
-        assert comparison[key]["ratio"] == pytest.approx(ours / value)
+        assert comparison[key].ratio == pytest.approx(ours / value)
     gains = written["rep"].improvements()
-    assert comparison["improvement_var_pct.normal.j2"]["ours"] == pytest.approx(
+    assert comparison["improvement_var_pct.normal.j2"].ours == pytest.approx(
         gains["normal"]["fcc"][1]
     )
-    assert comparison["average_improvement_pct.abstract"]["ours"] == pytest.approx(
+    assert comparison["average_improvement_pct.abstract"].ours == pytest.approx(
         np.mean([x for s in gains for x in gains[s]["fcc"]])
     )
 
@@ -188,29 +197,29 @@ def test_discussion_agrees_with_the_metrics(written: dict) -> None:
 
 def test_claims_are_computed_from_the_data(written: dict) -> None:
     rep = written["rep"]
-    claims = {c["claim"]: c for c in claims_table(rep, written["transients"])}
+    claims = {c.claim: c for c in claims_table(rep, written["transients"])}
     none = rep.metrics["none"]
     smaller = all(
         np.all(np.array(getattr(none["fcc"], f)) < np.array(getattr(none["tdc"], f)))
         for f in ("MAV", "RMS", "Var")
     )
     assert (
-        claims["Without friction FCC's tracking errors are smaller than TDC's"]["holds"] is smaller
+        claims["Without friction FCC's tracking errors are smaller than TDC's"].holds is smaller
     )
     gains = rep.improvements()
     for j in range(2):
         seq = [gains[s]["fcc"][j] for s in ("none", "normal", "significant")]
         claim = claims[f"FCC's variance improvement over TDC grows with friction, joint {j + 1}"]
-        assert claim["holds"] is bool(seq[0] < seq[1] < seq[2])
+        assert claim.holds is bool(seq[0] < seq[1] < seq[2])
     for s in ("normal", "significant"):
         by = rep.metrics[s]
         row = next(c for k, c in claims.items() if k.startswith(f"`{s}`: FCC is the best"))
         if "ntsm" not in by:
-            assert row["holds"] is None
+            assert row.holds is None
             continue
         trio = np.stack([[getattr(by[n], f) for f in ("MAV", "RMS", "Var")]
                          for n in ("tdc", "ntsm", "fcc")])  # fmt: skip
-        assert row["holds"] is bool(np.all(trio[2] <= trio.min(axis=0)))
+        assert row.holds is bool(np.all(trio[2] <= trio.min(axis=0)))
     worst = claims["`significant`: TDC is the worst of TDC, NTSM, FCC (mean MAV, RMS and Var)"]
     sig = rep.metrics["significant"]
     trio = [n for n in ("tdc", "ntsm", "fcc") if n in sig]
@@ -218,32 +227,32 @@ def test_claims_are_computed_from_the_data(written: dict) -> None:
         np.mean(getattr(sig["tdc"], f)) >= max(np.mean(getattr(sig[n], f)) for n in trio)
         for f in ("MAV", "RMS", "Var")
     )
-    assert worst["holds"] is expect
+    assert worst.holds is expect
     if "ntsm" in rep.metrics["normal"]:
         n_by = rep.metrics["normal"]
         beats = all(np.all(np.array(getattr(n_by["fcc"], f)) < np.array(getattr(n_by["ntsm"], f)))
                     for f in ("MAV", "RMS", "Var"))  # fmt: skip
         key = "`normal`: FCC tracks better than NTSM (MAV, RMS and Var on every joint)"
-        assert claims[key]["holds"] is beats
+        assert claims[key].holds is beats
     peak = np.abs(rep.results["none"]["fcc"].q_des - rep.results["none"]["fcc"].q).max(axis=0)
     ratio = peak / np.array([0.01, 0.005])
     row = next(c for k, c in claims.items() if k.startswith("Without friction FCC's maximum"))
-    assert row["holds"] is bool(np.all((ratio >= 0.5) & (ratio <= 2.0)))
-    assert all(c["quote"] and c["where"] for c in claims.values())
+    assert row.holds is bool(np.all((ratio >= 0.5) & (ratio <= 2.0)))
+    assert all(c.quote and c.where for c in claims.values())
 
 
 def test_summary_counts_only_the_papers_claims(written: dict) -> None:
     rep, md = written["rep"], written["md"]
     claims = claims_table(rep, written["transients"])
     criteria = criteria_table(rep)
-    holds = sum(1 for c in claims if c["holds"])
-    tested = sum(1 for c in claims if c["holds"] is not None)
+    holds = sum(1 for c in claims if c.holds)
+    tested = sum(1 for c in claims if c.holds is not None)
     assert f"- {holds}/{tested} testable claims of the paper hold" in md
-    ours = [c for c in criteria if c["holds"] is not None]
-    assert f"- {sum(1 for c in ours if c['holds'])}/{len(ours)} of our own reproduction" in md
+    ours = [c for c in criteria if c.holds is not None]
+    assert f"- {sum(1 for c in ours if c.holds)}/{len(ours)} of our own reproduction" in md
     # our criteria never appear among the paper's claims, and vice versa
     for c in claims:
-        text = c["claim"] + c["measured"]
+        text = c.claim + c.measured
         assert "FCC-TUNED" not in text and "fcc-tuned" not in text and "±" not in text
         assert not any(f" {x} " in f" {text} " for x in ("IVF", "FLS", "CTC"))
     paper_part = md.split("### 6.2 The paper's claims")[1].split("### 6.3")[0]
@@ -290,7 +299,7 @@ def test_report_writes_its_own_figures_and_embeds_them(written: dict, tmp_path: 
     # an unknown controller (copy of FCC) must be drawn with a fallback style
     small.metrics["normal"]["mine"] = rep.metrics["normal"]["fcc"]
     small.results["normal"]["mine"] = rep.results["normal"]["fcc"]
-    md, html_path = write_report(small, None, None, tmp_path, embed_images=True)
+    md, html_path = write_report(analyse(small), tmp_path, embed_images=True)
     names = sorted(p.name for p in (tmp_path / "figures").iterdir())
     assert names == sorted([f"normal_{k}.png" for k in FIGURE_KINDS]
                            + ["improvement_vs_paper.png", "rms_vs_friction.png"])  # fmt: skip
@@ -353,7 +362,8 @@ def test_studies_run_inline_and_scenario_figures_for_any_controllers(tmp_path: P
     assert list(studies.studies) == ["acceleration"] and studies.n_runs == 6 * len(values) >= 12
     assert studies.to_json()["studies"]["acceleration"]["rows"]
     rep = run_reproduction(base, scenarios=("significant",), controllers=("fcc",))
-    paths = write_scenario_figures(rep, "significant", tmp_path)
+    starts = {n: t for (s, n), t in analyse(rep).window_starts.items() if s == "significant"}
+    paths = write_scenario_figures(rep, "significant", tmp_path, starts)
     assert [p.name for p in paths] == [f"significant_{k}.png" for k in FIGURE_KINDS]
     assert dataclasses.is_dataclass(studies.studies["acceleration"])
 
@@ -361,8 +371,8 @@ def test_studies_run_inline_and_scenario_figures_for_any_controllers(tmp_path: P
 # ---------------------------------------------------------------- issue 13: every claim measured
 
 
-def _claim(rows: list[dict], prefix: str) -> dict:
-    return next(c for c in rows if c["claim"].startswith(prefix))
+def _claim(rows: tuple[Claim, ...], prefix: str) -> Claim:
+    return next(c for c in rows if c.claim.startswith(prefix))
 
 
 def _tukey(x: np.ndarray) -> tuple[float, float, int, float]:
@@ -391,18 +401,18 @@ def test_boxplot_claims_recomputed(written: dict) -> None:
     iqr = {n: np.mean([b[0] for b in v]) for n, v in st.items()}
     skew = {n: np.mean([abs(b[3]) for b in v]) for n, v in st.items()}
     out = {n: [b[2] for b in v] for n, v in st.items()}
-    assert _claim(rows, "Fig. 14: TDC's distribution is the widest")["holds"] is (
+    assert _claim(rows, "Fig. 14: TDC's distribution is the widest").holds is (
         max(spread, key=spread.get) == "tdc")  # fmt: skip
-    assert _claim(rows, "Fig. 14: TDC's errors have no outliers")["holds"] is (out["tdc"] == [0, 0])
-    assert _claim(rows, "Fig. 14: NTSM's box and whiskers")["holds"] is all(
+    assert _claim(rows, "Fig. 14: TDC's errors have no outliers").holds is (out["tdc"] == [0, 0])
+    assert _claim(rows, "Fig. 14: NTSM's box and whiskers").holds is all(
         st["ntsm"][j][0] < st["tdc"][j][0] and st["ntsm"][j][1] < st["tdc"][j][1]
         for j in range(2))  # fmt: skip
-    assert _claim(rows, "Fig. 14: NTSM has outliers on joint 2 only")["holds"] is (
+    assert _claim(rows, "Fig. 14: NTSM has outliers on joint 2 only").holds is (
         out["ntsm"][0] == 0 and out["ntsm"][1] > 0)  # fmt: skip
-    assert _claim(rows, "Fig. 14: FCC's box is the lowest")["holds"] is (
+    assert _claim(rows, "Fig. 14: FCC's box is the lowest").holds is (
         min(iqr, key=iqr.get) == "fcc" and min(spread, key=spread.get) == "fcc")  # fmt: skip
-    assert _claim(rows, "Fig. 14: FCC's errors have no outliers")["holds"] is (out["fcc"] == [0, 0])
-    assert _claim(rows, "Fig. 14: FCC's errors are the most evenly")["holds"] is (
+    assert _claim(rows, "Fig. 14: FCC's errors have no outliers").holds is (out["fcc"] == [0, 0])
+    assert _claim(rows, "Fig. 14: FCC's errors are the most evenly").holds is (
         min(skew, key=skew.get) == "fcc")  # fmt: skip
 
 
@@ -435,7 +445,7 @@ def test_tde_error_claim_recomputed(written: dict) -> None:
         rms_fcc = np.sqrt(np.mean(res_fcc[start - 1 :] ** 2, axis=0))
         rms_tdc = np.sqrt(np.mean(_tde_identity(by["tdc"])[start - 1 :] ** 2, axis=0))
         verdict &= bool(np.all(rms_fcc < rms_tdc))
-    assert _claim(claims_table(rep), "FCC suppresses the TDE error")["holds"] is verdict
+    assert _claim(claims_table(rep), "FCC suppresses the TDE error").holds is verdict
     assert "### The TDE error δ (eq. 14)" in written["md"]
 
 
@@ -470,7 +480,7 @@ def test_input_claims_recomputed(written: dict) -> None:
         for n in names:
             tv, peak = ratios(rep.results[scenario][n])
             ok &= bool(np.all(tv <= 2.0)) and (not bounded or bool(np.all(peak <= 1.1)))
-        assert _claim(rows, prefix)["holds"] is ok, prefix
+        assert _claim(rows, prefix).holds is ok, prefix
 
 
 def _times_by_loop(e: np.ndarray, t: np.ndarray, p: int) -> tuple:
@@ -526,11 +536,11 @@ def test_transient_metrics_and_claims_recomputed(transients8) -> None:  # noqa: 
                 for st in ("rest", "offset"))
         for n in trio for j in range(2)
     )  # fmt: skip
-    assert _claim(rows, "`significant`: FCC has the best transient")["holds"] is best
+    assert _claim(rows, "`significant`: FCC has the best transient").holds is best
     for start in ("reference", "rest", "offset"):
         faster = all(times[(start, "significant", "fcc", j)][2]
                      < times[(start, "significant", "tdc", j)][2] for j in range(2))  # fmt: skip
-        assert _claim(rows, f"Start `{start}`: FCC converges faster")["holds"] is faster
+        assert _claim(rows, f"Start `{start}`: FCC converges faster").holds is faster
 
 
 def test_var_definition_both_readings(written: dict) -> None:

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fcc_pin.experiments.robustness import Robustness
+from fcc_pin.experiments.analysis.findings import Robustness
 
 __all__ = ["write_robustness_figures"]
 

@@ -12,8 +12,13 @@ from typing import Any
 
 import numpy as np
 
-from fcc_pin.experiments.studies.common import N_JOINTS, PAPER_IMPROVEMENT, SCENARIO_LEVELS, stable
-from fcc_pin.experiments.studies.study import Study
+from fcc_pin.experiments.analysis.findings import (
+    N_JOINTS,
+    PAPER_IMPROVEMENT,
+    SCENARIO_LEVELS,
+    Study,
+)
+from fcc_pin.text import stable
 
 __all__ = [
     "convergence_figure",

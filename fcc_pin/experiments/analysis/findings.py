@@ -24,6 +24,7 @@ from fcc_pin.experiments.metrics import Metrics
 from fcc_pin.experiments.reproduce import PAPER, SCENARIOS, VARIANTS, Reproduction
 from fcc_pin.experiments.robustness import Robustness
 from fcc_pin.experiments.studies import Studies
+from fcc_pin.experiments.studies.common import N_JOINTS, PAPER_IMPROVEMENT, SCENARIO_LEVELS
 from fcc_pin.experiments.studies.study import Study
 from fcc_pin.experiments.substep_check import SubstepCheck
 from fcc_pin.experiments.tde_error import TdeError
@@ -40,12 +41,15 @@ if TYPE_CHECKING:
 __all__ = [
     "BAND_RAD",
     "CONVERGENCE_FRACTION",
+    "N_JOINTS",
     "OFFSET_RAD",
     "PAPER",
+    "PAPER_IMPROVEMENT",
     "PAPER_SAMPLES",
     "PAPER_TRIO",
     "PEAK_LIMIT",
     "SCENARIOS",
+    "SCENARIO_LEVELS",
     "SMOOTH_TV_LIMIT",
     "VARIANTS",
     "Claim",

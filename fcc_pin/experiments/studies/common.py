@@ -8,6 +8,7 @@ from typing import Any
 
 from fcc_pin.config import RunConfig, apply_overrides, config_from_dict, config_to_dict
 from fcc_pin.experiments.studies.runner import RunOutcome
+from fcc_pin.text import stable
 
 __all__ = [
     "CHATTER_LIMIT",
@@ -121,11 +122,6 @@ def run_status(outcome: RunOutcome, tdc: RunOutcome | None) -> tuple[str, float]
     if outcome.last_saturation is not None:
         return f"stable (clipped until {outcome.last_saturation:.3f} s)", ratio
     return "stable", ratio
-
-
-def stable(status: str) -> bool:
-    """Whether a :func:`run_status` string counts as stable."""
-    return status.startswith("stable")
 
 
 def yes(flag: bool | None) -> str:
