@@ -42,11 +42,11 @@ def _figure(figures: Mapping[str, Path], name: str, directory: Path) -> list[str
     return [image(fig, directory, caption_for(fig)), ""] if fig is not None else []
 
 
-def _transient_rows(transients: Transients) -> list[list[str]]:
+def _transient_rows(findings: Findings, transients: Transients) -> list[list[str]]:
     """One row per (start, scenario, controller) with the transient metrics per joint."""
     rows = []
     for (start, scenario, name), m in transients.metrics.items():
-        c = m.cycle_rms.mean(axis=1)
+        c = findings.cycle_rms[(start, scenario, name)]
         rows.append([
             f"`{start}`", f"`{scenario}`", controller_label(name),
             ", ".join(num(x) for x in m.peak_first_cycle),
@@ -54,7 +54,8 @@ def _transient_rows(transients: Transients) -> list[list[str]]:
             ", ".join(_seconds(x) for x in m.convergence_time),
             num(c[0]) if c.size else "n/a", num(c[1]) if c.size > 1 else "n/a",
             num(c[-1]) if c.size else "n/a",
-            f"{c[0] / c[1]:.1f}" if c.size > 1 and c[1] > 0 else "n/a",
+            "n/a" if (r := findings.first_cycle_ratio[(start, scenario, name)]) is None
+            else f"{r:.1f}",
         ])  # fmt: skip
     return rows
 
@@ -98,7 +99,7 @@ def transient_section(
                 "RMS last cycle (rad)",
                 "cycle 1 / cycle 2",
             ),
-            _transient_rows(transients),
+            _transient_rows(findings, transients),
         ),  # fmt: skip
         "",
         *(f"- {s}" for s in findings.transient_sentences),

@@ -50,7 +50,7 @@ def render_markdown(
         *_summary(findings),
         *setup_section(reproduction),
         *model_check_section(findings.model_check),
-        *results_section(reproduction, by_name, directory),
+        *results_section(findings, by_name, directory),
         *_comparison_section(findings),
         *_measured_section(findings, by_name, directory),
         *_claims_section(findings),

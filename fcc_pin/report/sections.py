@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from fcc_pin.experiments.analysis.findings import SCENARIOS, Reproduction
+from fcc_pin.experiments.analysis.findings import SCENARIOS, Findings
 from fcc_pin.report.format import image, joint_cols, num, pct, table, yes_no
 from fcc_pin.report.labels import (
     FIGURE_KINDS,
@@ -86,17 +86,17 @@ def _errata_summary(report: ModelCheckReport) -> str:
 
 
 def results_section(
-    reproduction: Reproduction, figures: Mapping[str, Path], directory: Path
+    findings: Findings, figures: Mapping[str, Path], directory: Path
 ) -> list[str]:
     """Section 3: per scenario the metrics table and its figures, then the cross-scenario ones.
 
     Args:
-        reproduction: A :class:`~fcc_pin.experiments.reproduce.Reproduction`.
+        findings: The findings (the reproduction's metrics and improvements).
         figures: Available PNGs by file name (e.g. ``"normal_error.png"``); missing ones
             are left out.
         directory: Where the report is written (figure links are relative to it).
     """
-    metrics = reproduction.metrics
+    metrics = findings.reproduction.metrics
     window = next(iter(next(iter(metrics.values())).values())).window if metrics else (0, 0)
     lines = [
         "## 3. Results per scenario",
@@ -111,7 +111,7 @@ def results_section(
         title = scenario_title(scenario)
         if level is not None and "Fv" not in title:
             title += f" (Fv = Fc = {level:g})"
-        header, rows = metrics_rows(reproduction, scenario)
+        header, rows = metrics_rows(findings, scenario)
         lines += [f"### `{scenario}`: {title}", "", table(header, rows), ""]
         names = [f"{scenario}_{kind}.png" for kind in FIGURE_KINDS]
         lines += _figure_lines(figures, names, directory)
@@ -130,23 +130,24 @@ def _figure_lines(figures: Mapping[str, Path], names: Iterable[str], directory: 
     return lines
 
 
-def metrics_rows(reproduction: Reproduction, scenario: str) -> tuple[list[str], list[list[str]]]:
+def metrics_rows(findings: Findings, scenario: str) -> tuple[list[str], list[list[str]]]:
     """The metrics table of one scenario: header and one row per controller.
 
     Columns per joint: MAV, RMS (rad), Var (rad²), ΔVar% vs TDC, max|u| and mean|Δu|
     (N·m); then the number of samples clipped at the effort limit.
 
     Args:
-        reproduction: A :class:`~fcc_pin.experiments.reproduce.Reproduction`.
-        scenario: A key of ``reproduction.metrics``.
+        findings: The findings (metrics, improvements over TDC, the runs' clipping).
+        scenario: A key of ``findings.reproduction.metrics``.
 
     Returns:
         ``(header, rows)``, controllers in display order.
     """
+    reproduction = findings.reproduction
     by = reproduction.metrics[scenario]
     names = controller_order(by)
     n = len(by[names[0]].RMS)
-    gains = reproduction.improvements().get(scenario, {})
+    gains = findings.improvements.get(scenario, {})
     header = (
         ["controller"]
         + joint_cols("MAV (rad)", n)

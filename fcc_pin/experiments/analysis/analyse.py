@@ -56,6 +56,9 @@ def analyse(
         timings: Extra wall times (label → s) for the header.
     """
     scenarios = list(reproduction.results)
+    cycle_rms = {} if transients is None else {
+        k: m.cycle_rms.mean(axis=1) for k, m in transients.metrics.items()
+    }  # fmt: skip
     smoothness = input_statistics(reproduction)
     tde = tde_statistics(reproduction)
     results = reproduction.results
@@ -81,10 +84,14 @@ def analyse(
         input_sentence=input_sentence(smoothness),
         n_runs=sum(len(by) for by in results.values()),
         loop_time=sum(r.wall_time for by in results.values() for r in by.values()),
+        improvements=reproduction.improvements(),
         gains=fcc_gains(reproduction),
         window_starts={(s, n): float(r.t[window_slice(r).start])
                        for s, by in results.items() for n, r in by.items()},  # fmt: skip
         tde_figure=tde_figure(reproduction),
+        cycle_rms=cycle_rms,
+        first_cycle_ratio={k: float(c[0] / c[1]) if c.size > 1 and c[1] > 0 else None
+                           for k, c in cycle_rms.items()},  # fmt: skip
         transient_samples={} if transients is None else {
             k: min(r.t.shape[0], 2 * cycle_length(r)) for k, r in transients.results.items()
         },  # fmt: skip

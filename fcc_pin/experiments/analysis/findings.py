@@ -288,11 +288,17 @@ class Findings:
         input_sentence: Which inputs exceed the smoothness limit.
         n_runs: Paper runs made.
         loop_time: Their simulation loops' wall time in total (s).
+        improvements: ``improvements[scenario][controller]``: the variance improvement
+            over TDC (%, per joint, Remark 4) of every other controller.
         gains: FCC's variance improvement over TDC (%, per joint) per scenario.
         window_starts: ``window_starts[(scenario, controller)]``: the first logged time
             inside the run's metrics window (s), shaded in the error figures.
         tde_figure: The TDE-error figure's series; ``None`` without TDC and FCC under
             significant friction.
+        cycle_rms: ``cycle_rms[(start, scenario, controller)]``: a transient run's RMS
+            of e per reference cycle, mean over the joints (rad).
+        first_cycle_ratio: Per transient run, its first cycle's RMS over its second's;
+            ``None`` with fewer than two cycles or a zero second.
         transient_samples: ``transient_samples[(start, scenario, controller)]``: the
             logged samples of the first two reference cycles, drawn in the transient
             figures.
@@ -318,9 +324,12 @@ class Findings:
     input_sentence: str
     n_runs: int
     loop_time: float
+    improvements: Mapping[str, Mapping[str, list[float]]]
     gains: Mapping[str, list[float]]
     window_starts: Mapping[tuple[str, str], float]
     tde_figure: TdeFigure | None
+    cycle_rms: Mapping[tuple[str, str, str], np.ndarray]
+    first_cycle_ratio: Mapping[tuple[str, str, str], float | None]
     transient_samples: Mapping[tuple[str, str, str], int]
 
     @property
