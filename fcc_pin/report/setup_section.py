@@ -114,7 +114,7 @@ def _run_rows(reproduction: Reproduction, robot_name: str, ref_period: float) ->
         ref_period: Period of the reference (s).
     """
     base, sim = reproduction.base, reproduction.base.sim
-    first_run = next(iter(next(iter(reproduction.results.values())).values()), None)
+    first_run = next(iter(next(iter(reproduction.results.values()), {}).values()), None)
     tr = first_run.config.trajectory if first_run is not None else base.trajectory  # resolved
     return [
         (

@@ -241,7 +241,8 @@ class VarArgument:
         bound: var_fcc·√(samples − 1), Samuelson's bound if Var is σ (rad).
         offset_needed: max_fcc − bound, the mean offset such a maximum would need (rad).
         paper_improvement_pct: (var_tdc − var_fcc)/var_tdc·100, Remark 4's ratio (%).
-        ours_sd: Our FCC's σ in ``none``, joint 1 (rad); ``None`` when not run.
+        ours_sd: Our FCC's σ in ``none``, joint 1 (rad); ``None`` without that run
+            (its metrics and its series).
         ours_mav_in_sd: Our MAV over the window in σ.
         ours_max_in_sd: Our max |e| over the whole run in σ.
     """

@@ -58,9 +58,9 @@ def var_argument(reproduction: Reproduction) -> VarArgument:
     bound = samuelson_bound(var_fcc)
     ours: dict[str, float] = {}
     fcc = reproduction.metrics.get("none", {}).get("fcc")
-    if fcc is not None:
+    whole = reproduction.results.get("none", {}).get("fcc")
+    if fcc is not None and whole is not None:
         sd = math.sqrt(fcc.Var[0])
-        whole = reproduction.results["none"]["fcc"]
         ours = {
             "ours_sd": sd,
             "ours_mav_in_sd": fcc.MAV[0] / sd,
