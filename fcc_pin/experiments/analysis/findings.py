@@ -280,7 +280,7 @@ class Findings:
         orderings: ``orderings[scenario][field]``: controllers by mean ``field`` over the
             joints, best (smallest) first, for ``RMS`` and ``Var``.
         smoothness: ``smoothness[(scenario, controller)]`` for TDC, NTSM and FCC.
-        tde: ``tde[(scenario, controller)]`` for TDC and FCC (and NTSM, which has no f).
+        tde: ``tde[(scenario, controller)]`` for TDC, NTSM and FCC (f is zero but FCC's).
         var_readings: FCC's improvement under both readings of Var.
         var_argument: The paper's numbers against both readings.
         discussion: Sentences computed from the numbers; the first two are the summary's.
