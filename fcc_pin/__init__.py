@@ -14,8 +14,6 @@ Typical use::
 
 from __future__ import annotations
 
-__version__ = "0.1.0"
-
 from typing import Any
 
 from fcc_pin.config import (
@@ -42,6 +40,7 @@ from fcc_pin.loop.simulation import simulate
 from fcc_pin.model.robot import Robot, load_robot, load_robot_from_config
 from fcc_pin.pipeline import reproduce
 from fcc_pin.runs.metrics import Metrics, compute_metrics, improvement
+from fcc_pin.version import __version__  # noqa: F401 - re-exported
 
 
 def make_controller(

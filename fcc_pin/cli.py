@@ -9,9 +9,9 @@ import time
 import warnings
 from collections.abc import Sequence
 
-from fcc_pin import __version__
 from fcc_pin.config import config_to_dict, load_config
 from fcc_pin.errors import FccPinError
+from fcc_pin.version import __version__
 
 
 def _progress(message: str) -> None:

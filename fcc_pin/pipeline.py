@@ -15,6 +15,7 @@ Example::
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import time
@@ -79,6 +80,7 @@ def reproduce(
         FccPinError: A run's failure (divergence, bad config).
     """
     from fcc_pin.experiments import substep_check
+    from fcc_pin.experiments.analysis import analyse
     from fcc_pin.experiments.studies import run_studies
     from fcc_pin.experiments.transient import transient_configs, transients_from
     from fcc_pin.model.check import check_model
@@ -119,7 +121,9 @@ def reproduce(
             # checks the model and writes the JSON files.
             say("drawing the figures and animations, writing the runs")
             mark = time.perf_counter()
-            jobs = figure_jobs(reproduction, staging / "figures", found, transients)
+            findings = analyse(reproduction, transients=transients, studies=found,
+                               substep_check=check)  # fmt: skip
+            jobs = [Job(*job) for job in figure_jobs(findings, staging / "figures")]
             pages = Job(export_results_html, (animation_targets(reproduction, staging),), 1.5)
             outputs = session.start([pages, *jobs])
             model_check = check_model()
@@ -136,14 +140,9 @@ def reproduce(
             timings["figures and animations (s)"] = time.perf_counter() - mark
         timings["total (s)"] = time.perf_counter() - started
         write_report(
-            reproduction,
-            found,
-            model_check,
+            dataclasses.replace(findings, model_check=model_check, timings=timings),
             staging,
             figures,
-            timings=timings,
-            transients=transients,
-            substep_check=check,
         )
         say(f"wrote {len(figures)} figures, report.md/html, one HTML animation per scenario")
     return reproduction

@@ -2,10 +2,12 @@
 
 Each module's ``fcc_pin`` imports — at the top or inside functions — are read with
 :mod:`ast` and checked against the stage rules: model → plant → loop ← controllers →
-runs → experiments → report / viz → pipeline, with the shared ``errors``, ``vectors``
-and ``config`` (over its ``config_values``) below everything and the CLI and
+runs → experiments → report / viz → pipeline, with the shared ``errors``, ``vectors``,
+``text`` and ``config`` (over its ``config_values``) below everything and the CLI and
 ``fcc_pin/__init__`` on top. Only the run layer (``fcc_pin/runs/``) creates process pools
-or Dask clients.
+or Dask clients. Inside the package no module imports itself back through others (no
+import cycle), and the report sees the experiments only through the analysis stage's
+findings.
 """
 
 import ast
@@ -14,10 +16,12 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "fcc_pin"
-SHARED = {"errors", "vectors"}
+SHARED = {"errors", "vectors", "text", "version"}
 ALLOWED: dict[str, set[str]] = {
     "errors": set(),
     "vectors": {"errors"},
+    "text": set(),
+    "version": set(),
     "controllers": SHARED | {"controllers"},
     "config_values": SHARED | {"config_values", "controllers"},
     "config": SHARED | {"config", "config_values", "controllers"},
@@ -111,3 +115,152 @@ def test_every_stage_is_a_package_with_a_docstring():
     for stage in ("model", "plant", "loop", "controllers", "runs", "experiments", "report", "viz"):
         init = PACKAGE / stage / "__init__.py"
         assert ast.get_docstring(ast.parse(init.read_text(encoding="utf-8"))), stage
+
+
+def module_name(path: Path) -> str:
+    """``fcc_pin.a.b`` of ``fcc_pin/a/b.py`` (``fcc_pin.a`` of ``fcc_pin/a/__init__.py``)."""
+    parts = ("fcc_pin", *path.relative_to(PACKAGE).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+ALL_MODULES = {module_name(p): p for p in PACKAGE.rglob("*.py")}
+
+
+def _type_checking_nodes(tree: ast.AST) -> set[int]:
+    """Ids of the import nodes under ``if TYPE_CHECKING:`` (never executed)."""
+    skipped: set[int] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
+            skipped.update(id(n) for child in node.body for n in ast.walk(child))
+    return skipped
+
+
+def imported_modules(name: str) -> set[str]:
+    """The ``fcc_pin`` modules ``name`` imports when it runs: at the top or in functions.
+
+    ``from fcc_pin.a import b`` is an edge to ``fcc_pin.a.b`` when that is a module, else
+    to ``fcc_pin.a``; relative imports are resolved; imports under ``TYPE_CHECKING`` are
+    not executed and do not count.
+    """
+    path = ALL_MODULES[name]
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    skipped = _type_checking_nodes(tree)
+    found: set[str] = set()
+    for node in ast.walk(tree):
+        if id(node) in skipped:
+            continue
+        if isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[: len(base) - node.level + 1]
+                target = ".".join([*base, *([node.module] if node.module else [])])
+            else:
+                target = node.module or ""
+            if not target.startswith("fcc_pin"):
+                continue
+            for alias in node.names:
+                sub = f"{target}.{alias.name}"
+                found.add(sub if sub in ALL_MODULES else target)
+        elif isinstance(node, ast.Import):
+            found.update(a.name for a in node.names if a.name in ALL_MODULES)
+    return found & set(ALL_MODULES) - {name}
+
+
+def import_cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components with more than one module (Tarjan)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    cycles: list[list[str]] = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in sorted(graph[v]):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                cycles.append(sorted(component))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return cycles
+
+
+def test_the_cycle_finder_finds_a_planted_cycle():
+    graph = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}, "e": set()}
+    assert import_cycles(graph) == [["a", "b", "c"]]
+
+
+def test_no_import_cycle_anywhere_in_the_package():
+    graph = {name: imported_modules(name) for name in ALL_MODULES}
+    assert sum(len(v) for v in graph.values()) > 100  # the graph was read
+    assert import_cycles(graph) == []
+
+
+FINDINGS = "fcc_pin.experiments.analysis.findings"
+"""The report's one window on the experiments: the findings' types."""
+
+OTHER_COMMANDS = {"fcc_pin.report.sweep_figures", "fcc_pin.report.stability_figures"}
+"""Figures of ``fcc-pin sweep`` and ``fcc-pin stability``, which still read their commands'
+typed results and table helpers directly (no findings for them yet)."""
+
+
+def _experiments_imports(name: str) -> set[str]:
+    """Every ``fcc_pin.experiments`` module ``name`` imports, ``TYPE_CHECKING`` included."""
+    tree = ast.parse(ALL_MODULES[name].read_text(encoding="utf-8"))
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            targets = [node.module]
+        elif isinstance(node, ast.Import):
+            targets = [a.name for a in node.names]
+        else:
+            continue
+        found.update(t for t in targets if t.startswith("fcc_pin.experiments"))
+    return found
+
+
+def test_the_report_imports_from_the_experiments_only_the_findings():
+    report = sorted(n for n in ALL_MODULES if n.startswith("fcc_pin.report"))
+    assert len(report) > 15
+    leaks = {n: sorted(_experiments_imports(n) - {FINDINGS})
+             for n in report if n not in OTHER_COMMANDS}  # fmt: skip
+    assert {n: v for n, v in leaks.items() if v} == {}
+    # the reproduction's report path does use it: the rule is not met by importing nothing
+    assert _experiments_imports("fcc_pin.report.markdown") == {FINDINGS}
+
+
+def test_findings_are_frozen_dataclasses():
+    import dataclasses
+
+    from fcc_pin.experiments.analysis import findings
+
+    types = [getattr(findings, n) for n in ("Claim", "Criterion", "PaperNumber",
+             "InputSmoothness", "TdeStatistics", "TdeFigure", "VarReading", "VarArgument",
+             "Findings")]  # fmt: skip
+    for cls in types:
+        assert dataclasses.is_dataclass(cls), cls
+        assert cls.__dataclass_params__.frozen, cls
+
+
+def test_no_module_level_cache_in_the_report():
+    for name in (n for n in ALL_MODULES if n.startswith("fcc_pin.report")):
+        text = ALL_MODULES[name].read_text(encoding="utf-8")
+        assert "weakref" not in text and "lru_cache" not in text and "_CACHE" not in text, name
+

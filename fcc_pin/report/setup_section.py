@@ -12,8 +12,7 @@ import numpy as np
 from fcc_pin.config import RunConfig, config_to_dict
 from fcc_pin.controllers import CONTROLLERS
 from fcc_pin.controllers.fuzzy import uniform_partition
-from fcc_pin.experiments.paper import SCENARIOS, VARIANTS
-from fcc_pin.experiments.reproduce import Reproduction
+from fcc_pin.experiments.analysis.findings import SCENARIOS, VARIANTS, Reproduction
 from fcc_pin.loop.trajectory import make_trajectory
 from fcc_pin.model.robot import load_robot_from_config
 from fcc_pin.report.format import num, table
@@ -115,7 +114,7 @@ def _run_rows(reproduction: Reproduction, robot_name: str, ref_period: float) ->
         ref_period: Period of the reference (s).
     """
     base, sim = reproduction.base, reproduction.base.sim
-    first_run = next(iter(next(iter(reproduction.results.values())).values()), None)
+    first_run = next(iter(next(iter(reproduction.results.values()), {}).values()), None)
     tr = first_run.config.trajectory if first_run is not None else base.trajectory  # resolved
     return [
         (

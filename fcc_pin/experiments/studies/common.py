@@ -9,6 +9,7 @@ from fcc_pin.config import RunConfig
 from fcc_pin.experiments.instability import CHATTER_LIMIT
 from fcc_pin.experiments.paper import PAPER, SCENARIOS
 from fcc_pin.runs import RunOutcome
+from fcc_pin.text import stable
 
 __all__ = [
     "CHATTER_LIMIT",
@@ -108,11 +109,6 @@ def run_status(outcome: RunOutcome, tdc: RunOutcome | None) -> tuple[str, float]
     if outcome.last_saturation is not None:
         return f"stable (clipped until {outcome.last_saturation:.3f} s)", ratio
     return "stable", ratio
-
-
-def stable(status: str) -> bool:
-    """Whether a :func:`run_status` string counts as stable."""
-    return status.startswith("stable")
 
 
 def yes(flag: bool | None) -> str:
