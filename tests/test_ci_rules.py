@@ -23,7 +23,7 @@ def _run_browser_tests(tmp_path, ci):
         env["CI"] = "1"
     return subprocess.run(
         [sys.executable, "-m", "pytest", "-q", "-p", "hide_chromium", "-p", "no:cacheprovider",
-         str(TESTS / "test_viz_browser.py")],
+         str(TESTS / "viz" / "test_viz_browser.py")],
         capture_output=True, text=True, env=env, cwd=tmp_path, check=False,
     )  # fmt: skip
 
@@ -41,8 +41,8 @@ def test_no_test_measures_wall_clock_time():
     # Timings belong in benchmarks/: a loaded CI machine must not fail a correct program.
     pattern = re.compile(r"perf_counter|process_time|time\.time\(\)|\.wall_time|wall_time_s")
     offenders = [
-        f"{path.name}:{number}"
-        for path in sorted(TESTS.glob("test_*.py"))
+        f"{path.relative_to(TESTS)}:{number}"
+        for path in sorted(TESTS.rglob("test_*.py"))
         if path.name != Path(__file__).name
         for number, line in enumerate(path.read_text().splitlines(), 1)
         if pattern.search(line)

@@ -47,7 +47,7 @@ class CTCConfig(ControllerConfig):
     Not a :class:`~fcc_pin.controllers.tde.TdeConfig` (there is no M̄); ``k1``/``k2``
     have the same meaning and the paper's values, so CTC, TDC and FCC share the error
     dynamics (s + k1)(s + k2) and differ only in how they cancel the dynamics.
-    They are deliberately not tuned (see ``benchmarks/tune_baselines.py``).
+    They are deliberately not tuned (see ``scripts/tune_baselines.py``).
 
     Attributes:
         k1: First error-dynamics gain (1/s), per joint.

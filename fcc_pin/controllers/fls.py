@@ -38,7 +38,7 @@ from fcc_pin.vectors import Vector, ge0, gt0, per_joint
 class FLSConfig(TdeConfig):
     """TDE-FLS parameters: shared TDE gains, FCC's fuzzy sets and the rule-output slope.
 
-    ``kappa``/``s_max`` defaults from ``benchmarks/tune_baselines.py`` (paper-2dof,
+    ``kappa``/``s_max`` defaults from ``scripts/tune_baselines.py`` (paper-2dof,
     20 s, fv = fc ∈ {0, 50, 100}, semi-implicit Euler, 10 sub-steps, L = 1 ms, paper's
     M̄ = 0.15, k1 = 10, k2 = 70): lowest mean RMS error over joints and scenarios
     subject to mean|Δu| ≤ 2× TDC's in every scenario and joint: κ = 1500,
@@ -55,7 +55,7 @@ class FLSConfig(TdeConfig):
     """
 
     name: Literal["fls"] = "fls"
-    # Tuned defaults: benchmarks/tune_baselines.py (see above).
+    # Tuned defaults: scripts/tune_baselines.py (see above).
     kappa: Vector = field(default=1500.0, metadata=ge0("1/s"))
     s_max: Vector = field(default=1.0, metadata=gt0("rad/s"))
     n_sets: int = field(default=5, metadata={"ge": 1, "doc": "sets"})

@@ -37,7 +37,7 @@ from fcc_pin.vectors import Vector, ge0, per_joint
 class IVFConfig(TdeConfig):
     """TDE-IVF parameters: the shared TDE gains plus the IVF gain Γ.
 
-    ``Gamma`` default from ``benchmarks/tune_baselines.py`` (paper-2dof, 20 s,
+    ``Gamma`` default from ``scripts/tune_baselines.py`` (paper-2dof, 20 s,
     fv = fc ∈ {0, 50, 100}, semi-implicit Euler, 10 sub-steps, L = 1 ms, paper's
     M̄ = 0.15, k1 = 10, k2 = 70): lowest mean RMS error over joints and scenarios
     subject to mean|Δu| ≤ 2× TDC's in every scenario and joint: Γ = 7 gives mean RMS
@@ -52,7 +52,7 @@ class IVFConfig(TdeConfig):
     """
 
     name: Literal["ivf"] = "ivf"
-    # Tuned default: benchmarks/tune_baselines.py (see above).
+    # Tuned default: scripts/tune_baselines.py (see above).
     Gamma: Vector = field(default=7.0, metadata=ge0("1/s"))
 
 

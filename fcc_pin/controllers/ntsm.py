@@ -59,7 +59,7 @@ class NTSMConfig(ControllerConfig):
     K_D/K_P, so inherited ``k1``/``k2`` keys would be accepted and silently ignored.
     M̄ is the shared TDE gain with the same key, meaning and default.
 
-    Defaults come from ``benchmarks/tune_baselines.py`` (paper-2dof, 20 s,
+    Defaults come from ``scripts/tune_baselines.py`` (paper-2dof, 20 s,
     fv = fc ∈ {0, 50, 100}, the ``sticking`` integrator, 10 sub-steps, L = 1 ms,
     M̄ = 0.15, ideal = period-mean TDE acceleration): the grid point with the lowest
     mean RMS error over joints and scenarios among those with mean|Δu| ≤ 2× TDC's in
@@ -81,7 +81,7 @@ class NTSMConfig(ControllerConfig):
 
     name: Literal["ntsm"] = "ntsm"
     mbar: Vector | Literal["auto"] = field(default="auto", metadata=gt0("kg·m²"))
-    # Tuned defaults: benchmarks/tune_baselines.py (stage 2 winner, see above).
+    # Tuned defaults: scripts/tune_baselines.py (stage 2 winner, see above).
     alpha: Vector = field(default=0.001, metadata=gt0("rad^(1-γ)·s^γ"))
     gamma: Vector = field(default=1.1, metadata={"gt": 1.0, "le": 2.0, "doc": "(1 < γ < 2)"})
     K1: Vector = field(default=10000.0, metadata=gt0("1/s²"))

@@ -37,8 +37,8 @@ VARIANTS: dict[str, tuple[str, tuple[str, ...]]] = {
 """Label → (controller, overrides) for runs that are not a controller's defaults.
 
 ``fcc-tuned`` is FCC tuned exactly like the baselines in
-``benchmarks/tune_baselines.py`` (lowest mean RMS over joints and scenarios with
-mean|Δu| ≤ 2× TDC's and no divergence; grid in ``benchmarks/sweep_fcc.py --fine``).
+``scripts/tune_baselines.py`` (lowest mean RMS over joints and scenarios with
+mean|Δu| ≤ 2× TDC's and no divergence; grid in ``scripts/sweep_fcc.py --fine``).
 On the converged physics (``sticking``, period-mean TDE acceleration) the protocol picks
 η = 10 000, s_max = 2 (mean RMS 1.48e-4 rad, mean|Δu| 1.99× TDC's); the earlier pick,
 η = 5000, s_max = 0.1, now chatters 2.10× TDC's and fails the constraint. FCC's defaults

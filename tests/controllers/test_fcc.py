@@ -1,47 +1,12 @@
-"""Controllers: fuzzy basis, FCC ≡ TDC at η = 0, adaptation, TDE error bound."""
+"""Controllers: FCC ≡ TDC at η = 0, adaptation, TDE error bound (the fuzzy basis: test_fuzzy)."""
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from fcc_pin import load_config, simulate
 from fcc_pin.controllers import FCC, TDC, FCCConfig, TDCConfig
 from fcc_pin.controllers.base import DDQ, DDQ_D, DQ, DQ_D, OBS_ROWS, Q_D, Q, U
-from fcc_pin.controllers.fuzzy import basis, basis_into, memberships, uniform_partition
-
-
-@settings(max_examples=200, deadline=None)
-@given(
-    s=st.floats(-1e6, 1e6, allow_nan=False),
-    n_sets=st.integers(1, 9),
-    s_max=st.floats(1e-3, 10.0),
-    width=st.floats(0.1, 3.0),
-)
-def test_fuzzy_basis_is_a_partition_of_unity(s, n_sets, s_max, width):
-    p = uniform_partition(1, n_sets, s_max, width)
-    psi = basis(s, p.centres[0], p.widths[0])
-    assert np.all(psi >= 0.0) and np.all(np.isfinite(psi))
-    assert abs(psi.sum() - 1.0) <= 4 * n_sets * np.finfo(float).eps
-    out = np.empty(n_sets)
-    basis_into(s, p.centres[0], p.widths[0], out)
-    np.testing.assert_allclose(out, psi, rtol=1e-12, atol=1e-300)
-
-
-@settings(max_examples=100, deadline=None)
-@given(s=st.floats(-2.0, 2.0))
-def test_fuzzy_basis_is_eq_22_where_memberships_do_not_underflow(s):
-    p = uniform_partition(1, 5, 1.0)
-    mu = memberships(s, p.centres[0], p.widths[0])
-    np.testing.assert_allclose(basis(s, p.centres[0], p.widths[0]), mu / mu.sum(), rtol=1e-12)
-
-
-def test_five_sets_are_nb_to_pb_and_far_inputs_select_the_outer_set():
-    p = uniform_partition(1, 5, 0.2)
-    np.testing.assert_allclose(p.centres[0], [-0.2, -0.1, 0.0, 0.1, 0.2])
-    np.testing.assert_allclose(p.widths[0], 0.1)
-    np.testing.assert_allclose(basis(1e3, p.centres[0], p.widths[0]), [0, 0, 0, 0, 1])
-    np.testing.assert_allclose(basis(-1e3, p.centres[0], p.widths[0]), [1, 0, 0, 0, 0])
+from fcc_pin.controllers.fuzzy import basis
 
 
 def _paper_run(name, extra=(), friction=50.0, duration=2.0):
@@ -163,13 +128,3 @@ def test_fcc_run_follows_eqs_16_to_26_recomputed_from_the_logs(fcc_run):
     np.testing.assert_allclose(r.u_cmd, expected, rtol=1e-9, atol=1e-9)
     assert np.abs(f).max() > 1.0  # the fuzzy term is really in play
     assert (clipped > 0) == (c.theta_max is not None)  # and so is the projection
-
-
-@settings(max_examples=200, deadline=None)
-@given(st.floats(-10.0, 10.0), st.integers(1, 9), st.floats(0.01, 5.0), st.floats(0.2, 3.0))
-def test_compiled_fuzzy_basis_equals_eq_22(s, n_sets, s_max, width):
-    p = uniform_partition(1, n_sets, s_max, width)
-    out = np.empty(n_sets)
-    basis_into(s, p.centres[0], p.widths[0], out)
-    np.testing.assert_allclose(out, basis(s, p.centres[0], p.widths[0]), rtol=1e-12,
-                               atol=1e-300)  # fmt: skip

@@ -5,9 +5,9 @@ the three friction scenarios for a grid of (η, s_max) and prints, per pair, the
 variance improvement over TDC (Remark 4) per joint and scenario, the mean and worst
 RMS error and the chattering measure mean|Δu| relative to TDC's (the worst joint and
 scenario), so FCC can be tuned with the same protocol as the baselines in
-``benchmarks/tune_baselines.py`` (lowest mean RMS subject to mean|Δu| ≤ 2× TDC's and
+``scripts/tune_baselines.py`` (lowest mean RMS subject to mean|Δu| ≤ 2× TDC's and
 no divergence). It justifies the defaults of ``FCCConfig``.
-Usage: ``python benchmarks/sweep_fcc.py [--quick] [--fine] [--workers N]
+Usage: ``python scripts/sweep_fcc.py [--quick] [--fine] [--workers N]
 [--scheduler tcp://HOST:PORT] [--set KEY=VALUE ...]``. The runs go through the sweep
 engine (:func:`fcc_pin.experiments.sweep.run_points`): local processes or a Dask
 cluster; ``--set sim.duration=2`` makes a quick smoke run.

@@ -20,6 +20,8 @@ import pytest
 from fcc_pin import viz
 from fcc_pin.model.robot import load_robot
 
+pytestmark = pytest.mark.browser
+
 WIDTH, HEIGHT = 800, 600
 LAUNCH_ARGS = [
     "--no-sandbox",

@@ -12,9 +12,9 @@ pytest fails, *survives* when it passes; the unmutated copy must pass every subs
 Run from the project root (about 6 min on 2 cores; 5–20 s per mutant, most of it
 numba recompiling the kernels)::
 
-    .venv/bin/python benchmarks/mutation_check.py            # all mutants
-    .venv/bin/python benchmarks/mutation_check.py --list     # check the patterns apply
-    .venv/bin/python benchmarks/mutation_check.py zoh-avg tde-commanded   # some of them
+    .venv/bin/python scripts/mutation_check.py            # all mutants
+    .venv/bin/python scripts/mutation_check.py --list     # check the patterns apply
+    .venv/bin/python scripts/mutation_check.py zoh-avg tde-commanded   # some of them
 
 It prints one line per mutant and the score table; ``--json FILE`` also writes them.
 The five bugs of issue 12 are the mutants marked ``issue 12``.
@@ -36,11 +36,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 TIMEOUT = 240  # s per mutant; a hang counts as killed (the suite did not pass)
 
-LOOP = ("tests/test_simulation.py",)
-SENSING = ("tests/test_simulation.py", "tests/test_realism.py")
-PLANT = ("tests/test_plant.py", "tests/test_simulation.py", "tests/test_realism.py")
-CONTROL = ("tests/test_controllers.py", "tests/test_simulation.py")
-METRICS = ("tests/test_metrics.py",)
+SIMULATION = ("tests/loop/test_simulation.py", "tests/loop/test_sensing.py")
+LOOP = SIMULATION
+SENSING = (*SIMULATION, "tests/plant/test_realism.py")
+PLANT = ("tests/plant/test_plant.py", *SIMULATION, "tests/plant/test_realism.py")
+CONTROL = ("tests/controllers/test_fcc.py", "tests/controllers/test_fuzzy.py", *SIMULATION)
+METRICS = ("tests/experiments/test_metrics.py",)
 SKIP = "not long_noisy_run"  # test_realism's 30-s adaptation run: not a hot-path check
 
 
@@ -216,7 +217,8 @@ def run_tests(
     """Run ``pytest -x`` on ``tests`` in ``copy``; (passed, last lines, seconds)."""
     where = SKIP if select is None else f"({SKIP}) and ({select})"
     cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
-           "-p", "no:nbmake", "-o", "addopts=", "-k", where, *tests]  # fmt: skip
+           "-p", "no:nbmake", "-o", "addopts=", "--import-mode=importlib", "-k", where,
+           *tests]  # fmt: skip
     started = time.perf_counter()
     try:
         proc = subprocess.run(cmd, cwd=copy, env=environment(copy, cache), capture_output=True,

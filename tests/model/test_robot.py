@@ -16,10 +16,11 @@ import pytest
 import fcc_pin
 from fcc_pin import compute_metrics, load_config, load_robot
 from fcc_pin.errors import FccPinWarning, RobotLoadError
-from fcc_pin.experiments.arms import ERD_ARMS, arm_overrides
 from fcc_pin.loop.reference import make_run_reference
 from fcc_pin.model.continuous import angle_configuration, with_revolute_angles
 from fcc_pin.plant.friction import JointFriction
+
+from erd_arms import ERD_ARMS, arm_overrides
 
 DURATION = 3.0
 _TIAGO = ("FCC with defaults saturates arm_5_joint (3 N·m) and/or arm_2_joint (39 N·m) "

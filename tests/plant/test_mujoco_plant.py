@@ -10,9 +10,12 @@ from fcc_pin import ConfigError, compute_metrics, load_config, make_controller, 
 
 mujoco = pytest.importorskip("mujoco")
 
-from fcc_pin.experiments.engines import compare_engines  # noqa: E402
 from fcc_pin.plant.friction import JointFriction  # noqa: E402
 from fcc_pin.plant.mujoco_plant import MujocoPlant  # noqa: E402
+
+from compare_engines import compare_engines  # noqa: E402
+
+pytestmark = pytest.mark.mujoco
 
 L = 1e-3
 

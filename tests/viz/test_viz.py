@@ -26,7 +26,7 @@ from fcc_pin.errors import FccPinError
 from fcc_pin.model.robot import load_robot
 from fcc_pin.viz import export as viz_export
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")

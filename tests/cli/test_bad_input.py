@@ -18,7 +18,7 @@ class Whole(str):
     """The entire error text after ``fcc-pin: error: ``."""
 
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SHIPPED = (ROOT / "urdf" / "paper_2dof.urdf").read_text()
 
 

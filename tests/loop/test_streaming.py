@@ -17,7 +17,7 @@ from fcc_pin.config import config_to_dict
 from fcc_pin.loop.simulation import initial_state, make_plant, resolve
 
 L = 1e-3
-REFERENCE = Path(__file__).parent / "data" / "simulate_reference.json"
+REFERENCE = Path(__file__).parents[1] / "data" / "simulate_reference.json"
 VARIANTS = {
     "ideal": [],
     "fd": ["sensing.acceleration=finite-difference"],

@@ -9,6 +9,8 @@ from fcc_pin import load_config
 from fcc_pin.cli import main
 from fcc_pin.experiments.sweep import build_spec, expand, run_points, run_sweep
 
+pytestmark = pytest.mark.dask
+
 BASE = ["sim.duration=1.5", "sim.max_velocity=10"]
 GRID = ["controller.eta=100,2000,1e9", "plant.friction.fc=0,50"]
 METRIC_COLUMNS = [f"{m}_j{j}" for m in ("RMS", "MAV", "Var", "max_u", "mean_du") for j in (1, 2)]

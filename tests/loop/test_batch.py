@@ -126,6 +126,7 @@ def test_bad_configs_come_back_as_errors_in_place(robot):
     assert_identical(outcomes[0], outcomes[2])
 
 
+@pytest.mark.mujoco  # one of the runs is on plant.engine = mujoco
 def test_runs_without_a_batched_path_are_bit_for_bit_the_single_run(robot):
     configs = [
         cfg("plant.payload.mass=0.5", "plant.payload.time=0.2", "sim.duration=0.5"),

@@ -4,8 +4,9 @@
 loads with defaults alone: as is, with its gripper locked, or with its free-flyer
 welded). The robots with several chains get the tip of their (left) arm. Robots that
 are not manipulators (quadrupeds, hands, drones, legs only) are not listed. It drives the
-any-arm test (``tests/test_every_arm.py``) and the table of ``docs/any-arm.md``
-(``benchmarks/any_arm_table.py``).
+any-arm test (``tests/model/test_robot.py``) and the table of ``docs/any-arm.md``
+(``scripts/any_arm_table.py``); nothing in the package uses it, so it lives here
+(tests import it through pytest's ``pythonpath = ["scripts"]``).
 """
 
 from __future__ import annotations

@@ -18,7 +18,7 @@ Protocol (the same for every baseline):
 * CTC is not tuned (it shares k1, k2 with TDC); it is listed, with ε = model_error,
   to show what a perfect rigid-body model buys and what friction costs.
 
-Run: ``PYTHONPATH=. python benchmarks/tune_baselines.py [--processes 2] [--quick]
+Run: ``PYTHONPATH=. python scripts/tune_baselines.py [--processes 2] [--quick]
 [--json out.json] [--set KEY=VALUE ...] [--scheduler tcp://HOST:PORT]``. It prints one
 table per controller (best first) and a summary; a full run is 750 simulations, ~4.5
 min on 2 processes. The runs go through the sweep engine

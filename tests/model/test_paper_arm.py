@@ -23,7 +23,7 @@ from fcc_pin.model.paper_arm import (
     write_paper_arm_urdf,
 )
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 SHIPPED = REPO / "urdf" / "paper_2dof.urdf"
 
 

@@ -12,7 +12,9 @@ because without friction the engines agree to round-off, and with friction the l
 differ exactly where all of the friction-driven tracking error is excited (at the
 velocity reversals).
 
-Usage: ``python -m fcc_pin.experiments.engines`` prints the table.
+Usage: ``python scripts/compare_engines.py`` prints the table (the README's, about
+1 min); ``tests/plant/test_mujoco_plant.py`` checks its conclusions on 16-s runs (tests import
+it through pytest's ``pythonpath = ["scripts"]``). Nothing in the package uses it.
 """
 
 from __future__ import annotations

@@ -1,13 +1,13 @@
 """The any-arm table of docs/any-arm.md: every example-robot-data manipulator, defaults alone.
 
-For each robot of :data:`fcc_pin.experiments.arms.ERD_ARMS` it loads the robot (noting
+For each robot of :data:`erd_arms.ERD_ARMS` (``scripts/erd_arms.py``) it loads the robot (noting
 whether it loads as is, with a gripper locked, with its free-flyer welded, or only
 with ``robot.tip``), then runs FCC and TDC with every other setting at its default
 (20 s, sticking integrator, L = 1 ms, 10 sub-steps, no friction, ideal sensing, metrics
 over the last three 4-s periods) and prints a Markdown table of the worst-joint RMS,
 the saturated samples and the reference adjustments.
 
-Run: ``.venv/bin/python benchmarks/any_arm_table.py [--duration S] [NAME ...]``
+Run: ``.venv/bin/python scripts/any_arm_table.py [--duration S] [NAME ...]``
 (about 3 min on 2 cores for the whole table).
 """
 
@@ -20,7 +20,8 @@ import warnings
 import fcc_pin
 from fcc_pin import compute_metrics, load_config, load_robot
 from fcc_pin.errors import FccPinWarning
-from fcc_pin.experiments.arms import ERD_ARMS, arm_overrides
+
+from erd_arms import ERD_ARMS, arm_overrides
 
 
 def how_it_loads(name: str) -> tuple[str, object]:

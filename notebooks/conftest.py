@@ -1,0 +1,9 @@
+"""Every notebook nbmake collects here gets the ``notebook`` marker (see pyproject.toml)."""
+
+import pytest
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    for item in items:
+        if item.path.suffix == ".ipynb":
+            item.add_marker(pytest.mark.notebook)
