@@ -1,6 +1,6 @@
 """Time the eq. 12 bound on M̄ (``mbar_bounds``) on real arms.
 
-``tests/test_stability.py`` checks what the bounds *are*; how long they take is measured
+``tests/model/test_mbar.py`` checks what the bounds *are*; how long they take is measured
 here, not asserted in a test. Measured 2026-12-15 on the 2-core machine: 0.03–0.05 s
 per arm (2000 reference + 2000 random configurations).
 

@@ -48,3 +48,39 @@ def test_no_test_measures_wall_clock_time():
         if pattern.search(line)
     ]
     assert not offenders, offenders
+
+
+NEEDS = {  # what a test file does → the marker it must carry
+    "dask": re.compile(r"^from distributed import|^import distributed|^from dask", re.M),
+    "mujoco": re.compile(r"importorskip\(\"mujoco\"\)|^import mujoco", re.M),
+    "browser": re.compile(r"playwright"),
+}
+
+
+def test_tests_that_need_dask_mujoco_or_a_browser_carry_its_marker():
+    # So that `-m "not dask"` etc. deselect every such test (markers: pyproject.toml).
+    unmarked = [
+        f"{path.relative_to(TESTS)}: {marker}"
+        for path in sorted(TESTS.rglob("test_*.py"))
+        if path.name != Path(__file__).name
+        for marker, needs in NEEDS.items()
+        if needs.search(text := path.read_text()) and f"pytest.mark.{marker}" not in text
+    ]
+    assert not unmarked, unmarked
+
+
+def test_every_notebook_is_collected_with_the_notebook_marker(tmp_path):
+    notebooks = TESTS.parent / "notebooks"
+    expected = sorted(p.name for p in notebooks.glob("*.ipynb"))
+
+    def collected(expression):
+        out = subprocess.run(
+            [sys.executable, "-m", "pytest", "--collect-only", "-q", "-p", "no:cacheprovider",
+             "-m", expression, str(notebooks)],
+            capture_output=True, text=True, cwd=tmp_path, check=False,
+        ).stdout  # fmt: skip
+        return sorted(Path(line.split("::")[0]).name for line in out.splitlines()
+                      if line.endswith(".ipynb"))  # fmt: skip
+
+    assert expected and collected("notebook") == expected
+    assert collected("not notebook") == []

@@ -2,7 +2,7 @@
 
 The arm is loaded with ``mujoco.MjModel.from_xml_path`` from the URDF the Pinocchio
 model came from, so both engines share the masses, inertias and axes (M(q), g(q) and
-C(q, q̇)q̇ agree to round-off; ``tests/test_mujoco_plant.py`` checks it). Our friction
+C(q, q̇)q̇ agree to round-off; ``tests/plant/test_mujoco_plant.py`` checks it). Our friction
 config maps onto MuJoCo's joint parameters:
 
 - viscous friction Fv → ``dof_damping`` (exact: MuJoCo's Euler step integrates it

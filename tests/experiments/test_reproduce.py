@@ -94,7 +94,7 @@ def test_at_its_defaults_fcc_is_behind_the_tuned_baselines_and_tuning_closes_the
     reproduction,
 ):
     # README: FCC's defaults keep a stability margin in η; NTSM and FLS were tuned for the
-    # lowest RMS (benchmarks/tune_baselines.py), and so was "fcc-tuned".
+    # lowest RMS (scripts/tune_baselines.py), and so was "fcc-tuned".
     for scenario in SCENARIOS:
         fcc = mean_rms(reproduction, scenario, "fcc")
         for name in ("ntsm", "fls", "fcc-tuned"):
