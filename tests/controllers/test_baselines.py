@@ -18,14 +18,8 @@ from fcc_pin.controllers.ntsm import NTSM, NTSMConfig
 from fcc_pin.errors import ConfigError
 from fcc_pin.experiments.metrics import compute_metrics
 from fcc_pin.loop.simulation import simulate
-from fcc_pin.model.robot import load_robot
 
 L = 1e-3
-
-
-@pytest.fixture(scope="module")
-def robot():  # noqa: ANN201
-    return load_robot("paper-2dof")
 
 
 def run(

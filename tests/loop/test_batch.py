@@ -23,11 +23,6 @@ def cfg(*extra):
     return fcc_pin.load_config(None, [*BASE, *extra])
 
 
-@pytest.fixture(scope="module")
-def robot():
-    return fcc_pin.load_robot("paper-2dof")
-
-
 def assert_identical(a, b):
     for name in ("q", "dq", "u", "u_cmd", "q_des"):
         assert np.array_equal(getattr(a, name), getattr(b, name)), name

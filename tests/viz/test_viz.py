@@ -30,11 +30,6 @@ REPO = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")
-def arm():
-    return load_robot("paper-2dof")
-
-
-@pytest.fixture(scope="module")
 def run():
     t = np.linspace(0.0, 2.0, 2001)
     q = np.c_[1.2 * t / 2.0, 0.5 * np.sin(np.pi * t)]

@@ -18,7 +18,6 @@ import pinocchio as pin
 import pytest
 
 from fcc_pin import viz
-from fcc_pin.model.robot import load_robot
 
 pytestmark = pytest.mark.browser
 
@@ -113,11 +112,6 @@ def browser(tmp_path_factory):
             yield context
         finally:
             context.close()
-
-
-@pytest.fixture(scope="module")
-def arm():
-    return load_robot("paper-2dof")
 
 
 @pytest.fixture(scope="module")
