@@ -6,6 +6,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 TESTS = Path(__file__).resolve().parent
 
 HIDE_CHROMIUM = """
@@ -28,6 +30,7 @@ def _run_browser_tests(tmp_path, ci):
     )  # fmt: skip
 
 
+@pytest.mark.slow
 def test_browser_tests_fail_in_ci_and_skip_elsewhere_without_chromium(tmp_path):
     ci = _run_browser_tests(tmp_path, ci=True)
     assert ci.returncode != 0, ci.stdout
@@ -69,6 +72,7 @@ def test_tests_that_need_dask_mujoco_or_a_browser_carry_its_marker():
     assert not unmarked, unmarked
 
 
+@pytest.mark.slow
 def test_every_notebook_is_collected_with_the_notebook_marker(tmp_path):
     notebooks = TESTS.parent / "notebooks"
     expected = sorted(p.name for p in notebooks.glob("*.ipynb"))

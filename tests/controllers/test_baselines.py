@@ -252,6 +252,7 @@ def scenario_metrics(robot):  # noqa: ANN001, ANN201
     return table
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["ntsm", "ivf", "fls"])
 @pytest.mark.parametrize("friction", [0.0, 50.0, 100.0])
 def test_tuned_tde_baselines_beat_tdc_without_extra_chattering(
@@ -264,6 +265,7 @@ def test_tuned_tde_baselines_beat_tdc_without_extra_chattering(
     assert np.all(np.array(m.mean_du) <= 2.0 * np.array(tdc.mean_du))
 
 
+@pytest.mark.slow
 def test_ctc_beats_tdc_only_without_friction(scenario_metrics) -> None:  # noqa: ANN001
     # Exact rigid-body model: ZOH floor ≪ TDE error. With friction it has no estimate of F,
     # so ë + K_D ė + K_P e = M⁻¹F: errors of order M⁻¹F/K_P, far above TDC's (TDE sees F).

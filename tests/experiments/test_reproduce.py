@@ -20,6 +20,8 @@ import pytest
 from fcc_pin import load_config
 from fcc_pin.experiments.reproduce import run_reproduction
 
+pytestmark = pytest.mark.slow
+
 SCENARIOS = ("none", "normal", "significant")
 FRICTION = ("normal", "significant")
 

@@ -35,6 +35,7 @@ def rms(doc, case, name):
     return float(np.mean(doc["cases"][case]["controllers"][name]["RMS"]))
 
 
+@pytest.mark.slow
 def test_robustness_writes_table_json_and_figures(study, capsys):
     out, doc = study
     assert list(doc["cases"]) == list(CASES)
@@ -50,6 +51,7 @@ def test_robustness_writes_table_json_and_figures(study, capsys):
     assert "one-sample delay" in table and "FCC ΔVar%" in table
 
 
+@pytest.mark.slow
 def test_fcc_improvement_is_remark_4_of_the_saved_variances(study):
     _, doc = study
     for case, gains in doc["fcc_improvement_var_pct"].items():
@@ -66,6 +68,7 @@ def test_every_event_happens_inside_the_run_and_the_metrics_window():
         assert WINDOW_START <= start < DURATION, (case, start)
 
 
+@pytest.mark.slow
 def test_every_event_case_changes_the_errors_it_claims_to(study):
     # Each event raises every controller's error in the window above the paper case's
     # (measured +4.8 % for TDC under the step, which TDE absorbs one period late, … +117 %
@@ -79,6 +82,7 @@ def test_every_event_case_changes_the_errors_it_claims_to(study):
         assert rms(doc, case, "fcc") > 1.5 * rms(doc, PAPER, "fcc")
 
 
+@pytest.mark.slow
 def test_fcc_beats_tdc_by_over_90_percent_in_ten_of_twelve_cases(study):
     _, doc = study
     gains = doc["fcc_improvement_var_pct"]
@@ -87,6 +91,7 @@ def test_fcc_beats_tdc_by_over_90_percent_in_ten_of_twelve_cases(study):
             assert min(gains[case]) > 90.0, (case, gains[case])  # measured ≥ 94.5 %
 
 
+@pytest.mark.slow
 def test_coarse_encoders_and_delay_destabilise_default_fcc_but_not_tdc(study):
     _, doc = study
     for case in UNSTABLE_FCC:
@@ -97,6 +102,7 @@ def test_coarse_encoders_and_delay_destabilise_default_fcc_but_not_tdc(study):
         assert rms(doc, case, "tdc") < 1.2 * rms(doc, PAPER, "tdc")  # TDC: measured +10 %
 
 
+@pytest.mark.slow
 def test_fcc_beats_ntsm_with_a_differentiated_fine_encoder(study):
     _, doc = study
     case = "encoder 2^20, differentiated"
@@ -104,6 +110,7 @@ def test_fcc_beats_ntsm_with_a_differentiated_fine_encoder(study):
     assert rms(doc, PAPER, "ntsm") < 0.5 * rms(doc, PAPER, "fcc")  # but not in the paper case
 
 
+@pytest.mark.slow
 def test_fcc_chatters_less_than_ntsm_wherever_neither_saturates(study):
     _, doc = study
     for case, entry in doc["cases"].items():

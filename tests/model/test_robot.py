@@ -96,6 +96,7 @@ def test_panda_locks_its_fingers_with_one_warning():
     assert "robot.locked_joints" in notes[0]
 
 
+@pytest.mark.slow
 def test_baxter_tip_picks_one_arm_and_without_a_tip_lists_candidates():
     robot, notes = _load("baxter", tip="left_w2")
     assert robot.n_joints == 7 and all(n.startswith("left_") for n in robot.joint_names)
@@ -115,6 +116,7 @@ def test_so100_free_flyer_is_welded():
     assert len(notes) == 1 and "welded" in notes[0] and "root_joint" in notes[0]
 
 
+@pytest.mark.slow
 def test_humanoid_without_a_tip_is_refused_and_with_one_welded():
     with pytest.raises(RobotLoadError, match="has a floating base .* set robot.tip"):
         load_robot("talos")
@@ -134,6 +136,7 @@ def test_paper_reference_is_untouched_by_the_effort_check():
     assert trajectory.frequency.tolist() == [0.25, 0.25]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", [
     pytest.param(n, marks=pytest.mark.xfail(reason=KNOWN_FAILURES[n], strict=True))
     if n in KNOWN_FAILURES else n

@@ -65,6 +65,7 @@ def test_semi_implicit_energy_error_shrinks_linearly_with_step(paper_robot):
     np.testing.assert_allclose(ratios, 2.0, rtol=0.25)  # first order: halving h halves it
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("integrator", INTEGRATORS)
 def test_friction_never_adds_energy(paper_robot, integrator):
     # With zero motor torque, friction's power −F(q̇)·q̇ ≤ 0. Compare each period with a

@@ -156,6 +156,7 @@ def test_payload_change_acts_on_the_plant_only(paper_robot):
     assert np.abs(loaded.u[2500:] - clean.u[2500:]).max() > 10.0
 
 
+@pytest.mark.slow
 def test_bounded_adaptation_over_a_long_noisy_run():
     # 300 s with noisy sensing. Without leakage eq. 26 lets θ drift (it reached
     # |θ| ≈ 1.7e5 and RMS errors of 0.1–0.3 rad after ~180 s in our measurement);

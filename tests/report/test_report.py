@@ -87,6 +87,7 @@ def _png_size(path: Path) -> tuple[int, int]:
     return struct.unpack(">II", data[16:24])
 
 
+@pytest.mark.slow
 def test_every_figure_is_a_readable_png(written: dict) -> None:
     rep, figures = written["rep"], written["figures"]
     names = {p.name for p in figures}
@@ -105,6 +106,7 @@ def test_every_figure_is_a_readable_png(written: dict) -> None:
         assert sys.modules["matplotlib.pyplot"].get_fignums() == []
 
 
+@pytest.mark.slow
 def test_a_process_pool_draws_the_same_figures_in_the_same_order(
     written: dict, tmp_path: Path
 ) -> None:
@@ -120,6 +122,7 @@ def test_a_process_pool_draws_the_same_figures_in_the_same_order(
     assert all(p.stat().st_size > 100_000 for p in pages)
 
 
+@pytest.mark.slow
 def test_report_has_a_row_for_every_published_number(written: dict) -> None:
     md = written["md"]
     keys = flatten_paper(PAPER)
@@ -142,6 +145,7 @@ def test_report_has_a_row_for_every_published_number(written: dict) -> None:
     )
 
 
+@pytest.mark.slow
 def test_html_carries_the_same_tables_and_the_images(written: dict) -> None:
     md, html_text, out = written["md"], written["html"], written["out"]
     md_images = re.findall(r"^!\[[^\]]*\]\(([^)]+)\)$", md, flags=re.M)
@@ -157,6 +161,7 @@ def test_html_carries_the_same_tables_and_the_images(written: dict) -> None:
         assert f"<code>{key}</code>" in html_text
 
 
+@pytest.mark.slow
 def test_discussion_agrees_with_the_metrics(written: dict) -> None:
     rep, md = written["rep"], written["md"]
     for field in ("RMS", "Var"):
@@ -186,6 +191,7 @@ def test_discussion_agrees_with_the_metrics(written: dict) -> None:
         assert f"Joint {j + 1}: the improvement {verb} monotonically with friction" in md
 
 
+@pytest.mark.slow
 def test_claims_are_computed_from_the_data(written: dict) -> None:
     rep = written["rep"]
     claims = {c["claim"]: c for c in claims_table(rep, written["transients"])}
@@ -232,6 +238,7 @@ def test_claims_are_computed_from_the_data(written: dict) -> None:
     assert all(c["quote"] and c["where"] for c in claims.values())
 
 
+@pytest.mark.slow
 def test_summary_counts_only_the_papers_claims(written: dict) -> None:
     rep, md = written["rep"], written["md"]
     claims = claims_table(rep, written["transients"])
@@ -254,6 +261,7 @@ def test_summary_counts_only_the_papers_claims(written: dict) -> None:
         assert "(`fcc-tuned`)" in ours_part
 
 
+@pytest.mark.slow
 def test_study_checks_match_their_rows(written: dict) -> None:
     studies = written["studies"]
     assert list(studies.studies) == list(STUDY_KEYS)
@@ -283,6 +291,7 @@ def test_study_checks_match_their_rows(written: dict) -> None:
     )
 
 
+@pytest.mark.slow
 def test_report_writes_its_own_figures_and_embeds_them(written: dict, tmp_path: Path) -> None:
     rep = written["rep"]
     small = Reproduction(base=rep.base, metrics={"normal": dict(rep.metrics["normal"])},
@@ -345,6 +354,7 @@ def test_decimation_keeps_the_envelope() -> None:
     assert yd.max() == y.max() and yd.min() == y.min()
 
 
+@pytest.mark.slow
 def test_studies_run_inline_and_scenario_figures_for_any_controllers(tmp_path: Path) -> None:
     base = load_config(None, ["sim.duration=0.5", "metrics.window_periods=0.1"])
     studies = run_studies(base, executor=InlineExecutor(), studies=["acceleration"], quick=False)
@@ -381,6 +391,7 @@ def _tukey(x: np.ndarray) -> tuple[float, float, int, float]:
     return iqr, inside[-1] - inside[0], v.size - len(inside), (q3 + q1 - 2 * q2) / iqr
 
 
+@pytest.mark.slow
 def test_boxplot_claims_recomputed(written: dict) -> None:
     results = written["rep"].results["significant"]
     if "ntsm" not in results:
@@ -416,6 +427,7 @@ def _tde_identity(result) -> np.ndarray:  # noqa: ANN001
     return (gamma[:-1] - accel)[1:]
 
 
+@pytest.mark.slow
 def test_tde_error_claim_recomputed(written: dict) -> None:
     from fcc_pin.experiments.metrics import window_slice
     from fcc_pin.experiments.tde_error import tde_error
@@ -439,6 +451,7 @@ def test_tde_error_claim_recomputed(written: dict) -> None:
     assert "### The TDE error δ (eq. 14)" in written["md"]
 
 
+@pytest.mark.slow
 def test_input_claims_recomputed(written: dict) -> None:
     import pinocchio as pin
 
@@ -499,6 +512,7 @@ def transients8() -> object:
     return run_transients(base, scenarios=("significant",))
 
 
+@pytest.mark.slow
 def test_transient_metrics_and_claims_recomputed(transients8) -> None:  # noqa: ANN001
     tr = transients8
     rep = Reproduction(base=tr.base)
@@ -533,6 +547,7 @@ def test_transient_metrics_and_claims_recomputed(transients8) -> None:  # noqa: 
         assert _claim(rows, f"Start `{start}`: FCC converges faster")["holds"] is faster
 
 
+@pytest.mark.slow
 def test_var_definition_both_readings(written: dict) -> None:
     md, rep = written["md"], written["rep"]
     section = md.split('### What "Var" means')[1].split("## 5.")[0]
@@ -550,6 +565,7 @@ def test_var_definition_both_readings(written: dict) -> None:
     assert f"{0.01 / np.sqrt(1.875e-5):.2f} σ" in section
 
 
+@pytest.mark.slow
 def test_setup_and_wording_say_what_the_paper_says(written: dict) -> None:
     md = written["md"]
     assert "shapes not stated" not in md

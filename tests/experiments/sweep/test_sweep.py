@@ -245,6 +245,7 @@ def die_on_eta_777(datas):
     return run_batch(datas)
 
 
+@pytest.mark.slow
 def test_a_dying_worker_fails_only_its_point():
     base = load_config(None, BASE)
     etas = (100.0, 200.0, 777.0, 300.0, 400.0)
@@ -282,6 +283,7 @@ def test_progress_bar_redraws_on_a_terminal_and_prints_lines_elsewhere():
 # ----------------------------------------------------------------------------- command line
 
 
+@pytest.mark.slow
 def test_2d_cli_sweep_matches_simulate_marks_divergence_and_draws_a_heat_map(tmp_path, capsys):
     out = tmp_path / "eta-fc"
     assert main(sweep_argv(out, "--workers", "2")) == 0
