@@ -224,6 +224,7 @@ def test_bad_config_file(tmp_path, capsys):
                                       "at the end of a table declaration (at line 1, column 5))"))
 
 
+@pytest.mark.slow
 def test_existing_output_directory_is_refused_then_replaced_with_force(tmp_path, capsys):
     out = tmp_path / "out"
     out.mkdir()
@@ -238,6 +239,7 @@ def test_existing_output_directory_is_refused_then_replaced_with_force(tmp_path,
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # no staging left
 
 
+@pytest.mark.slow
 def test_interrupted_run_leaves_no_half_written_output(tmp_path, monkeypatch, capsys):
     import fcc_pin.experiments.reproduce as reproduce
 

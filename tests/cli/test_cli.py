@@ -37,6 +37,7 @@ def reproduced(tmp_path_factory):
     return out, json.loads((out / "results.json").read_text()), buffer.getvalue()
 
 
+@pytest.mark.slow
 def test_reproduce_writes_results_json_in_the_documented_shape(reproduced):
     out, doc, _ = reproduced
     assert set(doc["scenarios"]) == {"none", "normal", "significant"}
@@ -52,6 +53,7 @@ def test_reproduce_writes_results_json_in_the_documented_shape(reproduced):
     assert (cfg["plant"]["friction"]["fv"], cfg["plant"]["friction"]["fc"]) == (50.0, 50.0)
 
 
+@pytest.mark.slow
 def test_results_json_improvements_are_remark_4_of_its_own_variances(reproduced):
     _, doc, _ = reproduced
     for scenario, by in doc["scenarios"].items():
@@ -63,6 +65,7 @@ def test_results_json_improvements_are_remark_4_of_its_own_variances(reproduced)
             np.testing.assert_allclose(values, expected, rtol=1e-12)
 
 
+@pytest.mark.slow
 def test_results_json_metrics_obey_their_identities_and_window(reproduced):
     _, doc, _ = reproduced
     for by in doc["scenarios"].values():
@@ -72,6 +75,7 @@ def test_results_json_metrics_obey_their_identities_and_window(reproduced):
             assert m["window"] == pytest.approx([2.0, 3.999])  # last half of a 4-s period
 
 
+@pytest.mark.slow
 def test_results_json_metrics_are_those_of_the_saved_time_series(reproduced):
     out, doc, _ = reproduced
     for scenario, by in doc["scenarios"].items():
@@ -82,6 +86,7 @@ def test_results_json_metrics_are_those_of_the_saved_time_series(reproduced):
                 np.testing.assert_allclose(m[key], again[key], rtol=1e-12, err_msg=key)
 
 
+@pytest.mark.slow
 def test_reproduce_table_prints_our_improvement_beside_the_papers(reproduced):
     _, doc, table = reproduced
     for scenario, paper in PAPER["improvement_var_pct"].items():
@@ -151,6 +156,7 @@ def test_simulate_html_writes_an_offline_animation_of_the_run(tmp_path, capsys):
     assert last == pytest.approx(0.499 / 0.5, abs=1.0 / 30)  # 0.5 s played at half speed
 
 
+@pytest.mark.slow
 def test_simulate_view_serves_meshcat_on_loopback_until_interrupted():
     proc = subprocess.Popen(
         [sys.executable, "-m", "fcc_pin.cli", "simulate", "--view", "--set", "sim.duration=0.3"],
@@ -202,6 +208,7 @@ def test_check_model_shows_the_errata():
     assert "DIFFERS (erratum)" in proc.stdout and "7.357" in proc.stdout
 
 
+@pytest.mark.slow
 def test_reproduce_checks_its_own_numbers_at_half_the_substep(reproduced):
     out, doc, _ = reproduced
     check = json.loads((out / "substep_check.json").read_text())
