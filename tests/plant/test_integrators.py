@@ -17,6 +17,8 @@ from fcc_pin.config import RunConfig
 from fcc_pin.experiments.reproduce import default_base_config, scenario_config
 from fcc_pin.plant import INTEGRATORS
 
+pytestmark = pytest.mark.slow
+
 AGREE = 0.05
 """At h = L/100 the integrators' first-order error terms are ≤ ~1 % (measured); 5 % is
 the issue's bound and leaves room for the explicit schemes' O(h) chatter at reversals."""

@@ -82,18 +82,21 @@ def engine_rows():  # noqa: ANN201
     return {(r.scenario, r.controller): r for r in compare_engines(duration=16.0)}
 
 
+@pytest.mark.slow
 def test_without_friction_the_engines_agree_to_round_off(engine_rows):
     for name in ("tdc", "fcc"):
         r = engine_rows["none", name]
         np.testing.assert_allclose(r.rms["mujoco"], r.rms["pinocchio"], rtol=1e-9)
 
 
+@pytest.mark.slow
 def test_engines_differ_by_less_than_the_friction_attributable_error(engine_rows):
     for (scenario, _), r in engine_rows.items():
         if scenario != "none":
             assert np.all(np.abs(r.difference) <= r.tolerance), (scenario, r)
 
 
+@pytest.mark.slow
 def test_every_conclusion_has_the_same_sign_on_both_engines(engine_rows):
     for engine in ("pinocchio", "mujoco"):
         var = {key: r.var[engine] for key, r in engine_rows.items()}
