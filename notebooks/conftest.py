@@ -1,4 +1,7 @@
-"""Every notebook nbmake collects here gets the ``notebook`` marker (see pyproject.toml)."""
+"""Every notebook nbmake collects here gets the ``notebook`` marker (see pyproject.toml).
+
+Each also gets ``slow``: every notebook runs for more than 10 s.
+"""
 
 import pytest
 
@@ -7,3 +10,4 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     for item in items:
         if item.path.suffix == ".ipynb":
             item.add_marker(pytest.mark.notebook)
+            item.add_marker(pytest.mark.slow)

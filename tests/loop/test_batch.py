@@ -77,6 +77,7 @@ def test_runs_of_one_batch_step_together(robot):
     assert group_key(payload) is None  # it edits its own model: runs alone
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("integrator", ["sticking", "semi-implicit-euler", "rk4"])
 def test_a_run_does_not_depend_on_its_batch_mates_size_or_threads(robot, integrator):
     target = cfg(f"plant.integrator={integrator}", "sim.duration=0.5", "controller.eta=1500",

@@ -76,6 +76,7 @@ def test_plan_of_the_full_study_adds_the_base_substeps() -> None:
     assert longest["sim"]["duration"] == 20.0
 
 
+@pytest.mark.slow
 def test_quick_table_structure(study: Study, base: RunConfig) -> None:
     assert study.key == "convergence" and study.columns == COLUMNS
     expect = {("tdc", "normal", i, n) for i in INTEGRATORS for n in SUBSTEPS_QUICK}
@@ -87,6 +88,7 @@ def test_quick_table_structure(study: Study, base: RunConfig) -> None:
     assert study.data["controllers"] == ["tdc"] and study.data["scenarios"] == ["normal"]
 
 
+@pytest.mark.slow
 def test_converged_value_is_the_sticking_100_row(study: Study) -> None:
     ref = _by(study)[("tdc", "normal", *REFERENCE)]
     assert REFERENCE == ("sticking", 100)
@@ -97,6 +99,7 @@ def test_converged_value_is_the_sticking_100_row(study: Study) -> None:
     assert notes == [ref]
 
 
+@pytest.mark.slow
 def test_relative_distances_recomputed_from_the_table(study: Study) -> None:
     ref = _by(study)[("tdc", "normal", *REFERENCE)]
     for row in study.rows:
@@ -108,6 +111,7 @@ def test_relative_distances_recomputed_from_the_table(study: Study) -> None:
             assert row[rel] == pytest.approx(expect, rel=1e-12, abs=1e-12)
 
 
+@pytest.mark.slow
 def test_spread_and_checks_agree_with_the_table(study: Study, base: RunConfig) -> None:
     by = _by(study)
     at_ref = [by[("tdc", "normal", i, REFERENCE[1])] for i in INTEGRATORS]
@@ -133,6 +137,7 @@ def test_spread_and_checks_agree_with_the_table(study: Study, base: RunConfig) -
     }
 
 
+@pytest.mark.slow
 def test_findings_state_the_checks(study: Study) -> None:
     text = " ".join(study.findings)
     answers = {True: "yes", False: "no", None: "not testable"}
@@ -144,6 +149,7 @@ def test_findings_state_the_checks(study: Study) -> None:
     assert "tdc/normal" in text
 
 
+@pytest.mark.slow
 def test_figure_and_json(study: Study, tmp_path: Path) -> None:
     from fcc_pin.report.figures import save_figure
     from fcc_pin.report.study_figures import study_figure
