@@ -233,6 +233,7 @@ def test_simulated_tdc_period_boundary_is_near_the_periodic_prediction():
 # ----------------------------------------------------------------------------- CLI
 
 
+@pytest.mark.slow
 def test_cli_json_has_the_documented_keys_and_numbers(capsys):
     args = ["stability", "--json", "--duration", "2", "--s-max", "0.2", "--rtol", "0.3",
             "--workers", "1"]  # fmt: skip

@@ -9,7 +9,7 @@ from fcc_pin import load_config
 from fcc_pin.cli import main
 from fcc_pin.experiments.sweep import build_spec, expand, run_points, run_sweep
 
-pytestmark = pytest.mark.dask
+pytestmark = [pytest.mark.dask, pytest.mark.slow]
 
 BASE = ["sim.duration=1.5", "sim.max_velocity=10"]
 GRID = ["controller.eta=100,2000,1e9", "plant.friction.fc=0,50"]
