@@ -31,6 +31,8 @@ from fcc_pin import compute_metrics, load_config, load_robot
 from fcc_pin.loop.trajectory import make_checked_trajectory
 from fcc_pin.model.mbar import check_mbar, default_mbar
 
+pytestmark = pytest.mark.slow
+
 DURATION = 6.0
 ARMS = {
     "ur5": ([], [0.0, -1.57, 1.57, -1.57, -1.57, 0.0]),

@@ -30,6 +30,7 @@ def decimated(paper_robot):  # noqa: ANN001, ANN201
     return simulate(load_config(None, [*LONG, "sim.log_every=7"]), robot=paper_robot)
 
 
+@pytest.mark.slow
 def test_a_decimated_run_keeps_every_seventh_sample_of_the_same_run(full, decimated):
     assert full.config.n_steps > 3 * CHUNK and decimated.log_every == 7
     for name in ("t", "q", "dq", "q_des", "dq_des", "ddq_des", "u", "u_cmd"):
@@ -40,6 +41,7 @@ def test_a_decimated_run_keeps_every_seventh_sample_of_the_same_run(full, decima
     np.testing.assert_array_equal(decimated.saturation_count, full.saturation_count)
 
 
+@pytest.mark.slow
 def test_metrics_of_a_decimated_run_are_those_of_the_fully_logged_run(full, decimated):
     assert full.tail is None and decimated.tail["t"].shape[0] == 12_000
     assert compute_metrics(decimated) == compute_metrics(full)
@@ -49,6 +51,7 @@ def test_metrics_of_a_decimated_run_are_those_of_the_fully_logged_run(full, deci
     np.testing.assert_array_equal(decimated.tail["trace_f"], full.traces["f"][-12_000:])
 
 
+@pytest.mark.slow
 def test_a_decimated_result_saves_and_loads_with_its_window_and_config(decimated, tmp_path):
     loaded = Result.load(decimated.save(tmp_path / "run"))
     assert loaded.log_every == 7 and loaded.config.sim.log_every == 7

@@ -99,6 +99,7 @@ def rotor_urdf(tmp_path_factory):
     return path
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("period", [1e-3, 5e-4])
 def test_exact_model_error_on_a_constant_inertia_rotor_is_the_zoh_floor(rotor_urdf, period):
     # A rotor about the vertical axis: M = I constant, no gravity, no Coriolis, so CTC's

@@ -216,6 +216,7 @@ def test_search_reports_a_missing_boundary_and_a_non_monotone_predicate():
 # ------------------------------------------------------------ simulated vs predicted
 
 
+@pytest.mark.slow
 def test_simulated_tdc_period_boundary_is_near_the_periodic_prediction():
     settings_ = StabilitySettings(duration=4.0, rtol=0.1, workers=1)
     setup = prepare(load_config(None, []), settings_)
