@@ -6,6 +6,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 TESTS = Path(__file__).resolve().parent
 
 HIDE_CHROMIUM = """
@@ -23,11 +25,12 @@ def _run_browser_tests(tmp_path, ci):
         env["CI"] = "1"
     return subprocess.run(
         [sys.executable, "-m", "pytest", "-q", "-p", "hide_chromium", "-p", "no:cacheprovider",
-         str(TESTS / "test_viz_browser.py")],
+         str(TESTS / "viz" / "test_viz_browser.py")],
         capture_output=True, text=True, env=env, cwd=tmp_path, check=False,
     )  # fmt: skip
 
 
+@pytest.mark.slow
 def test_browser_tests_fail_in_ci_and_skip_elsewhere_without_chromium(tmp_path):
     ci = _run_browser_tests(tmp_path, ci=True)
     assert ci.returncode != 0, ci.stdout
@@ -39,12 +42,52 @@ def test_browser_tests_fail_in_ci_and_skip_elsewhere_without_chromium(tmp_path):
 
 def test_no_test_measures_wall_clock_time():
     # Timings belong in benchmarks/: a loaded CI machine must not fail a correct program.
-    pattern = re.compile(r"perf_counter|process_time|time\.time\(\)|\.wall_time|wall_time_s")
+    # A stored wall time may be read back (a JSON round trip); comparing one is a timing.
+    pattern = re.compile(
+        r"perf_counter|process_time|time\.time\(\)|wall_time\w*\W{0,3}\s*[<>]"
+    )
     offenders = [
-        f"{path.name}:{number}"
-        for path in sorted(TESTS.glob("test_*.py"))
+        f"{path.relative_to(TESTS)}:{number}"
+        for path in sorted(TESTS.rglob("test_*.py"))
         if path.name != Path(__file__).name
         for number, line in enumerate(path.read_text().splitlines(), 1)
         if pattern.search(line)
     ]
     assert not offenders, offenders
+
+
+NEEDS = {  # what a test file does → the marker it must carry
+    "dask": re.compile(r"^from distributed import|^import distributed|^from dask", re.M),
+    "mujoco": re.compile(r"importorskip\(\"mujoco\"\)|^import mujoco", re.M),
+    "browser": re.compile(r"playwright"),
+}
+
+
+def test_tests_that_need_dask_mujoco_or_a_browser_carry_its_marker():
+    # So that `-m "not dask"` etc. deselect every such test (markers: pyproject.toml).
+    unmarked = [
+        f"{path.relative_to(TESTS)}: {marker}"
+        for path in sorted(TESTS.rglob("test_*.py"))
+        if path.name != Path(__file__).name
+        for marker, needs in NEEDS.items()
+        if needs.search(text := path.read_text()) and f"pytest.mark.{marker}" not in text
+    ]
+    assert not unmarked, unmarked
+
+
+@pytest.mark.slow
+def test_every_notebook_is_collected_with_the_notebook_marker(tmp_path):
+    notebooks = TESTS.parent / "notebooks"
+    expected = sorted(p.name for p in notebooks.glob("*.ipynb"))
+
+    def collected(expression):
+        out = subprocess.run(
+            [sys.executable, "-m", "pytest", "--collect-only", "-q", "-p", "no:cacheprovider",
+             "-m", expression, str(notebooks)],
+            capture_output=True, text=True, cwd=tmp_path, check=False,
+        ).stdout  # fmt: skip
+        return sorted(Path(line.split("::")[0]).name for line in out.splitlines()
+                      if line.endswith(".ipynb"))  # fmt: skip
+
+    assert expected and collected("notebook") == expected
+    assert collected("not notebook") == []
