@@ -255,7 +255,14 @@ def _cmd_stability(args: argparse.Namespace) -> int:
 def _cmd_check_model(args: argparse.Namespace) -> int:
     from fcc_pin.model.check import check_model
 
-    report = check_model(n_states=args.states, seed=args.seed)
+    config = load_config(args.config, args.set)
+    if config.robot.urdf is not None or config.robot.name != "paper-2dof":
+        from fcc_pin.model.inertial_check import check_inertials
+        from fcc_pin.model.robot import load_robot_from_config
+
+        report = check_inertials(load_robot_from_config(config.robot), seed=args.seed)
+    else:
+        report = check_model(n_states=args.states, seed=args.seed)
     if args.json:
         print(json.dumps(report.to_dict(), indent=2))
     else:
@@ -367,7 +374,9 @@ def build_parser() -> argparse.ArgumentParser:
     stab.add_argument("--rtol", type=float, default=None, help="bracket tolerance (default 0.05)")
     stab.set_defaults(func=_cmd_stability)
 
-    chk = sub.add_parser("check-model", help="closed form (eqs. 38-41) vs Pinocchio")
+    chk = sub.add_parser("check-model", help="closed form (eqs. 38-41) vs Pinocchio; on "
+                         "another arm its source and inertial checks")  # fmt: skip
+    config_args(chk)
     chk.add_argument("--states", type=int, default=1000, help="random states (default 1000)")
     chk.add_argument("--seed", type=int, default=0, help="random seed")
     chk.add_argument("--json", action="store_true", help="print the report as JSON")

@@ -29,9 +29,17 @@ from fcc_pin.errors import FccPinWarning, RobotLoadError
 from fcc_pin.model.chains import plan_chain
 from fcc_pin.model.continuous import angle_configuration, with_revolute_angles
 from fcc_pin.model.locking import check_locked, lock_joints, reference_configuration
+from fcc_pin.model.panda_gaz import HOME as PANDA_GAZ_HOME
+from fcc_pin.model.panda_gaz import PANDA_GAZ
 
 PAPER_ARM = "paper-2dof"
 """Name of the shipped 2-DOF arm of the paper (``urdf/paper_2dof.urdf``)."""
+
+SHIPPED_ARMS: dict[str, tuple[str, tuple[float, ...] | None]] = {
+    PAPER_ARM: ("paper_2dof.urdf", None),
+    PANDA_GAZ: ("panda_gaz.urdf", PANDA_GAZ_HOME),
+}
+"""``robot.name`` of each shipped URDF: its file in :func:`shipped_urdf_dir` and home (rad)."""
 
 UNBOUNDED = 1e10
 """Limits at or beyond this magnitude (or zero effort) mean 'no limit'."""
@@ -345,8 +353,8 @@ def _load_erd(name: str) -> tuple[pin.Model, pin.GeometryModel, str, np.ndarray]
             else f"known: {', '.join(names)}"
         )
         raise RobotLoadError(
-            f"robot.name = {name!r}: not the shipped {PAPER_ARM!r} nor a robot of "
-            f"example-robot-data; {hint}"
+            f"robot.name = {name!r}: not a shipped arm "
+            f"({', '.join(map(repr, SHIPPED_ARMS))}) nor a robot of example-robot-data; {hint}"
         )
     with _captured_c_stderr() as c_lines:
         try:
@@ -476,7 +484,8 @@ def load_robot(
     angles (:func:`fcc_pin.model.continuous.with_revolute_angles`).
 
     Args:
-        name: ``"paper-2dof"`` or an ``example-robot-data`` robot name (``"ur5"``,
+        name: ``"paper-2dof"``, ``"panda-gaz"`` (:mod:`fcc_pin.model.panda_gaz`) or an
+            ``example-robot-data`` robot name (``"ur5"``,
             ``"panda"``, ``"double_pendulum"`` …); ignored when ``urdf`` is given.
         urdf: Path of a URDF file.
         package_dirs: Extra directories for ``package://`` mesh URIs.
@@ -498,10 +507,12 @@ def load_robot(
         path = Path(urdf).expanduser()
         model, visual = _load_urdf(path, package_dirs)
         source, display, where = str(path), path.stem, f"robot.urdf = {str(path)!r}"
-    elif name == PAPER_ARM:
-        path = shipped_urdf_dir() / "paper_2dof.urdf"
+    elif name in SHIPPED_ARMS:
+        filename, home = SHIPPED_ARMS[name]
+        path = shipped_urdf_dir() / filename
         model, visual = _load_urdf(path, package_dirs)
-        source, display, where = str(path), PAPER_ARM, f"robot.name = {name!r}"
+        source, display, where = str(path), name, f"robot.name = {name!r}"
+        q_home = None if home is None else np.array(home)
     else:
         model, visual, source, q_home = _load_erd(name)
         display, where = name, f"robot.name = {name!r}"
