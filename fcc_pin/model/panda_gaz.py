@@ -141,7 +141,8 @@ def panda_gaz_urdf(stock: str | os.PathLike[str] | None = None) -> str:
     for link in list(root.findall("link")):
         if link.get("name") in REMOVED_LINKS:
             root.remove(link)
-    for i, (mass, centre, tensor) in enumerate(zip(MASSES, CENTRES, INERTIAS), start=1):
+    rows = zip(MASSES, CENTRES, INERTIAS, strict=True)
+    for i, (mass, centre, tensor) in enumerate(rows, start=1):
         link = root.find(f"link[@name='panda_link{i}']")
         if link is None:
             raise RobotLoadError(f"{path}: no link 'panda_link{i}': expected the stock panda")
@@ -152,7 +153,7 @@ def panda_gaz_urdf(stock: str | os.PathLike[str] | None = None) -> str:
         ET.SubElement(inertial, "origin", rpy="0 0 0", xyz=" ".join(_fmt(c) for c in centre))
         ET.SubElement(inertial, "mass", value=_fmt(mass))
         keys = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
-        ET.SubElement(inertial, "inertia", {k: _fmt(v) for k, v in zip(keys, tensor)})
+        ET.SubElement(inertial, "inertia", {k: _fmt(v) for k, v in zip(keys, tensor, strict=True)})
     ET.indent(root, space="  ")
     body = ET.tostring(root, encoding="unicode")
     return f'<?xml version="1.0" ?>\n<!--{CITATION}-->\n{body}\n'
