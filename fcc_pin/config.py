@@ -118,6 +118,11 @@ class FrictionConfig:
         cogging_amplitude: Amplitude A of the cogging torque A·sin(N·q + φ) (N·m).
         cogging_cycles: Cogging cycles N per revolution.
         cogging_phase: Cogging phase φ (rad).
+        phi1, phi2, phi3: Sigmoid law φ1/(1+e^(−φ2(q̇+φ3))) − φ1/(1+e^(−φ2φ3)) per joint
+            (N·m, s/rad, rad/s; off while φ1 = 0), Gaz et al. 2019's Panda friction.
+        preset: A named table that sets the keys it names (``"gaz2019"``: the Panda's
+            sigmoid law; see :mod:`fcc_pin.plant.friction_presets`); empty: none.
+        preset_file: A TOML file of user presets, one ``[name]`` table each.
         scale: ``"absolute"`` (values in N·m, N·m·s/rad) or ``"effort"``: fc, fs and
             cogging_amplitude are fractions of each joint's effort limit, and fv is the
             fraction of the effort limit reached at the joint's velocity limit — a
@@ -135,6 +140,11 @@ class FrictionConfig:
     cogging_amplitude: Vector = field(default=0.0, metadata=ge0("N·m"))
     cogging_cycles: Vector = field(default=50.0, metadata=ge0("cycles/rev"))
     cogging_phase: Vector = 0.0
+    phi1: Vector = field(default=0.0, metadata=ge0("N·m"))
+    phi2: Vector = field(default=1.0, metadata=gt0("s/rad"))
+    phi3: Vector = 0.0
+    preset: str = ""
+    preset_file: str = ""
 
 
 @dataclass

@@ -54,7 +54,8 @@ def resolve(config: RunConfig, robot: Robot) -> tuple[RunConfig, object]:
         ConfigError: When the reference leaves the limits under ``"refuse"``.
     """
     friction = JointFriction.from_config(
-        config.plant.friction, robot.n_joints, robot.effort_limit, robot.velocity_limit
+        config.plant.friction, robot.n_joints, robot.effort_limit, robot.velocity_limit,
+        robot.name,
     )
     trajectory, messages = make_run_reference(
         config.trajectory, robot, config.sim.duration, friction
@@ -172,7 +173,7 @@ def make_plant(config: RunConfig, robot: Robot) -> Plant:
     """
     n, period = robot.n_joints, config.sim.period
     friction = JointFriction.from_config(
-        config.plant.friction, n, robot.effort_limit, robot.velocity_limit
+        config.plant.friction, n, robot.effort_limit, robot.velocity_limit, robot.name
     )
     if config.plant.engine == "mujoco":
         from fcc_pin.plant.mujoco_plant import MujocoPlant

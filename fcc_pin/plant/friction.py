@@ -12,6 +12,11 @@ extensions a real drive needs are available per joint:
   the velocity held over a sub-step (an exponential step, stable for any h).
 - **Cogging** (any model): a position-dependent torque A·sin(N·q + φ) with N cycles per
   revolution, added to the friction torque (it is conservative, not dissipative).
+- **Sigmoid** (any model, off while φ1 = 0): Gaz et al.'s (RA-L 2019) identified law of
+  the Franka Panda, τ = φ1/(1 + e^(−φ2(q̇ + φ3))) − φ1/(1 + e^(−φ2·φ3)): smooth, zero at
+  q̇ = 0, asymmetric through φ3, saturating near ±φ1. Single-valued, so every integrator
+  (``sticking`` too) takes it explicitly in the drive torque, like cogging.
+  ``plant.friction.preset`` sets tables of it (:mod:`fcc_pin.plant.friction_presets`).
 
 All parameters live in one contiguous matrix (one row per joint, columns ``FV`` …)
 read by the compiled kernels.
@@ -28,8 +33,8 @@ import numpy as np
 from fcc_pin.errors import ConfigError
 from fcc_pin.vectors import per_joint
 
-FV, FC, FS, VS, COG_A, COG_N, COG_PHI, SIGMA0, SIGMA1 = range(9)
-N_PARAMS = 9
+FV, FC, FS, VS, COG_A, COG_N, COG_PHI, SIGMA0, SIGMA1, PHI1, PHI2, PHI3 = range(12)
+N_PARAMS = 12
 FRICTION_MODELS = ("static", "lugre")
 
 
@@ -40,7 +45,7 @@ class JointFriction:
     Attributes:
         params: Matrix ``(n, N_PARAMS)``: Fv (N·m·s/rad), Fc (N·m), Fs (N·m), vs (rad/s),
             cogging amplitude (N·m), cycles per revolution, phase (rad), σ0 (N·m/rad),
-            σ1 (N·m·s/rad).
+            σ1 (N·m·s/rad), sigmoid φ1 (N·m), φ2 (s/rad), φ3 (rad/s).
         model: ``"static"`` or ``"lugre"``.
     """
 
@@ -54,19 +59,25 @@ class JointFriction:
         n_joints: int,
         effort_limit: np.ndarray | None = None,
         velocity_limit: np.ndarray | None = None,
+        robot_name: str = "",
     ) -> JointFriction:
         """Build from a :class:`~fcc_pin.config.FrictionConfig` for ``n_joints`` joints.
 
         Args:
-            config: The friction config.
+            config: The friction config (its ``preset`` applied first).
             n_joints: Number of joints.
             effort_limit: Effort limits (N·m), needed when ``config.scale == "effort"``.
             velocity_limit: Velocity limits (rad/s), same.
+            robot_name: The robot, for the message refusing a preset of another arm.
 
         Raises:
-            ConfigError: When a static level is below the Coulomb level, or effort
-                scaling is asked for on joints without finite limits.
+            ConfigError: When a static level is below the Coulomb level, effort scaling
+                is asked for on joints without finite limits, or a preset is unknown or
+                made for another number of joints.
         """
+        from fcc_pin.plant.friction_presets import apply_preset
+
+        config = apply_preset(config, n_joints, robot_name)
         scale = {key: np.ones(n_joints) for key in ("fc", "fs", "cogging_amplitude", "fv")}
         if getattr(config, "scale", "absolute") == "effort":
             effort = np.full(n_joints, np.inf) if effort_limit is None else effort_limit
@@ -95,7 +106,8 @@ class JointFriction:
             )
         columns = [
             get("fv"), fc, fs, get("vs"), get("cogging_amplitude"), get("cogging_cycles"),
-            get("cogging_phase"), get("sigma0"), get("sigma1"),
+            get("cogging_phase"), get("sigma0"), get("sigma1"), get("phi1"), get("phi2"),
+            get("phi3"),
         ]  # fmt: skip
         params = np.ascontiguousarray(np.stack(columns, axis=1))
         return cls(params=params, model=config.model)  # type: ignore[attr-defined]
@@ -106,6 +118,7 @@ class JointFriction:
         fv, fc = np.asarray(fv, dtype=float), np.asarray(fc, dtype=float)
         params = np.zeros((fv.shape[0], N_PARAMS))
         params[:, FV], params[:, FC], params[:, FS], params[:, VS] = fv, fc, fc, 1.0
+        params[:, PHI2] = 1.0
         return cls(params=params)
 
     @classmethod
@@ -151,13 +164,22 @@ def cogging_torque(q: float, p: np.ndarray, i: int) -> float:
 
 
 @numba.njit(cache=True)
+def sigmoid_torque(dq: float, p: np.ndarray, i: int) -> float:
+    """φ1/(1 + e^(−φ2(q̇ + φ3))) − φ1/(1 + e^(−φ2·φ3)) (N·m): Gaz et al.'s law."""
+    phi1, phi2, phi3 = p[i, PHI1], p[i, PHI2], p[i, PHI3]
+    return phi1 / (1.0 + math.exp(-phi2 * (dq + phi3))) - phi1 / (1.0 + math.exp(-phi2 * phi3))
+
+
+@numba.njit(cache=True)
 def friction_torque(q: float, dq: float, p: np.ndarray, i: int) -> float:
-    """Single-valued friction of joint ``i`` (N·m): Fv·q̇ + g(q̇)·sgn(q̇) + cogging."""
+    """Single-valued friction of joint ``i`` (N·m): Fv·q̇ + g(q̇)·sgn(q̇) + cogging + sigmoid."""
     f = p[i, FV] * dq + cogging_torque(q, p, i)
     if dq > 0.0:
         f += coulomb_level(dq, p, i)
     elif dq < 0.0:
         f -= coulomb_level(dq, p, i)
+    if p[i, PHI1] != 0.0:
+        f += sigmoid_torque(dq, p, i)
     return f
 
 
@@ -166,7 +188,10 @@ def lugre_torque(q: float, dq: float, z: float, p: np.ndarray, i: int) -> float:
     """LuGre friction F = σ0·z + σ1·ż + Fv·q̇ (+ cogging) at bristle state ``z`` (N·m)."""
     g = coulomb_level(dq, p, i)
     zdot = dq - p[i, SIGMA0] * abs(dq) * z / g if g > 0.0 else 0.0
-    return p[i, SIGMA0] * z + p[i, SIGMA1] * zdot + p[i, FV] * dq + cogging_torque(q, p, i)
+    f = p[i, SIGMA0] * z + p[i, SIGMA1] * zdot + p[i, FV] * dq + cogging_torque(q, p, i)
+    if p[i, PHI1] != 0.0:
+        f += sigmoid_torque(dq, p, i)
+    return f
 
 
 @numba.njit(cache=True)

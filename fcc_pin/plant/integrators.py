@@ -14,11 +14,13 @@ import numpy as np
 from fcc_pin.plant.friction import (
     FS,
     FV,
+    PHI1,
     cogging_torque,
     coulomb_level,
     friction_torque,
     lugre_advance,
     lugre_torque,
+    sigmoid_torque,
 )
 
 STICKING_MAX_ITERATIONS = 64
@@ -186,7 +188,8 @@ def sticking_substep(work, M, b, p):  # noqa: ANN001, ANN201
     joints stick (v⁺_i = 0, |λ_i| ≤ g_i) and which slide (λ_i = g_i·sgn v⁺_i),
     starting from the joints' current motion. The level g_i is the static level Fs_i
     for a joint at rest (breakaway) and the Stribeck level g(q̇_i) at the current
-    speed for a sliding one (equal to Fc_i without a Stribeck effect). Then
+    speed for a sliding one (equal to Fc_i without a Stribeck effect); the sigmoid law
+    enters explicitly at the current velocity, like cogging. Then
     q ← q + h·v⁺. With the LuGre model the friction is single-valued: the bristle
     torque σ0·z + σ1·ż (+ cogging) enters explicitly, Fv·q̇ implicitly, and z is
     advanced exactly over h with v⁺ held.
@@ -234,6 +237,8 @@ def sticking_substep(work, M, b, p):  # noqa: ANN001, ANN201
             w[STATE, i] = 1.0
         else:
             w[RHS, i] = s - cogging_torque(w[Q, i], p, i)
+            if p[i, PHI1] != 0.0:  # smooth and single-valued: explicit, like cogging
+                w[RHS, i] -= sigmoid_torque(v, p, i)
             w[LEVEL, i] = p[i, FS] if v == 0.0 else coulomb_level(v, p, i)
             w[STATE, i] = 1.0 if v > 0.0 else (-1.0 if v < 0.0 else 0.0)
     if lugre:

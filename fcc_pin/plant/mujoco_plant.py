@@ -15,8 +15,8 @@ config maps onto MuJoCo's joint parameters:
 
 Joint limits, contacts and MuJoCo's own actuators are off: the torque enters as
 ``qfrc_applied``, like the motor torque of our plant. What MuJoCo does not model here
-(Stribeck, LuGre, cogging, disturbances, payload changes, locked or continuous joints)
-is refused with a :class:`~fcc_pin.errors.ConfigError`.
+(Stribeck, LuGre, cogging, the sigmoid law, disturbances, payload changes, locked or
+continuous joints) is refused with a :class:`~fcc_pin.errors.ConfigError`.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ import numpy as np
 
 from fcc_pin.errors import ConfigError
 from fcc_pin.model.robot import Robot
-from fcc_pin.plant.friction import COG_A, FC, FS, JointFriction
+from fcc_pin.plant.friction import COG_A, FC, FS, PHI1, JointFriction
 
 INTEGRATORS = {"sticking": "EULER", "semi-implicit-euler": "EULER", "rk4": "RK4"}
 """MuJoCo's integrator for each ``plant.integrator``: friction is MuJoCo's constraint
@@ -134,6 +134,10 @@ class MujocoPlant:
         if np.any(friction.params[:, COG_A] != 0.0):
             _refuse("plant.friction.cogging_amplitude", plant.friction.cogging_amplitude,
                     "has no cogging: expected 0")  # fmt: skip
+        if np.any(friction.params[:, PHI1] != 0.0):
+            _refuse("plant.friction.phi1", friction.params[:, PHI1].tolist(),
+                    "has no sigmoid friction (a force of each sub-step's velocity needs a "
+                    "per-step callback): expected 0")  # fmt: skip
         if plant.disturbance.kind != "none":
             _refuse("plant.disturbance.kind", plant.disturbance.kind, 'expected "none"')
         if plant.payload.mass != 0.0:
