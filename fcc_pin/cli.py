@@ -1,4 +1,4 @@
-"""Command line: ``fcc-pin reproduce | simulate | check-model``."""
+"""Command line: ``fcc-pin reproduce | simulate | replay | identify | check-model`` and more."""
 
 from __future__ import annotations
 
@@ -119,6 +119,12 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     metrics = compute_metrics(result)
     if args.save:
         result.save(args.save)
+    if args.write_log:
+        from fcc_pin.experiments.simulated_log import LogNoise, write_simulated_log
+
+        noise = LogNoise(*args.log_noise) if args.log_noise else LogNoise()
+        write_simulated_log(config, args.write_log, noise, seed=config.sim.seed)
+        _progress(f"wrote the log {args.write_log} (a second run, every sample)")
     if args.html:
         from fcc_pin.viz import export_result_html
 
@@ -252,6 +258,61 @@ def _cmd_stability(args: argparse.Namespace) -> int:
     return 0
 
 
+def _log_inputs(args: argparse.Namespace) -> tuple[object, object, object]:
+    """The config, the robot and the validated log of ``replay`` / ``identify``."""
+    from fcc_pin.identification.filtering import check_window
+    from fcc_pin.identification.log import read_log
+    from fcc_pin.model.robot import load_robot_from_config
+
+    config = load_config(args.config, args.set)
+    window = check_window(args.window)
+    if args.out:
+        from fcc_pin.report.stability_figures import check_output
+
+        check_output(args.out, args.force)
+    robot = load_robot_from_config(config.robot)
+    log = read_log(args.log, robot.n_joints, robot.name, min_samples=window)
+    return config, robot, log
+
+
+def _print_result(result: object, args: argparse.Namespace, table: str, paths: list) -> int:
+    if args.json:
+        print(json.dumps(result.to_json(), indent=2))  # type: ignore[attr-defined]
+        return 0
+    print(table)
+    for path in paths:
+        print(f"wrote {path}")
+    return 0
+
+
+def _cmd_replay(args: argparse.Namespace) -> int:
+    from fcc_pin.identification.replay import replay, write_replay_outputs
+
+    config, robot, log = _log_inputs(args)
+    result = replay(log, robot, config.plant.friction, config.plant.external_torque,
+                    args.window)  # fmt: skip
+    paths = write_replay_outputs(result, args.out) if args.out else []
+    head = f"{robot.name}: replay of {args.log} ({log.t.shape[0]} samples, window {args.window})"
+    return _print_result(result, args, f"{head}\n{result.format_table()}", paths)
+
+
+def _cmd_identify(args: argparse.Namespace) -> int:
+    from fcc_pin.identification.fit import identify
+    from fcc_pin.identification.outputs import write_identify_outputs
+
+    config, robot, log = _log_inputs(args)
+    fit, result, dq = identify(log, robot, args.friction, args.window, args.min_speed)
+    paths = []
+    if args.out:
+        keys = {k: v for k, v in config_to_dict(config.robot).items() if v not in (None, "", [])}
+        paths = write_identify_outputs(fit, result, dq, args.out, keys, args.log)
+    table = (f"{robot.name}: {args.friction} friction identified from {args.log} "
+             f"({log.t.shape[0]} samples, window {args.window})\n"
+             f"{fit.format_table(robot.joint_names)}\n\nafter the fitted friction:\n"
+             f"{result.format_table()}")  # fmt: skip
+    return _print_result(result, args, table, paths)
+
+
 def _cmd_check_model(args: argparse.Namespace) -> int:
     from fcc_pin.model.check import check_model
 
@@ -318,7 +379,33 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument(
         "--time-scale", type=float, default=1.0, help="animation speed (0.5 = half speed)"
     )
+    sim.add_argument("--write-log", metavar="FILE.csv",
+                     help="also write a replay/identify log of the run (t, q, dq, tau)")
+    sim.add_argument("--log-noise", type=float, nargs=3, metavar=("Q", "DQ", "TAU"),
+                     help="Gaussian noise of the log: rad, rad/s, N·m (seed sim.seed)")
     sim.set_defaults(func=_cmd_simulate)
+
+    def log_args(p: argparse.ArgumentParser, name: str) -> None:
+        config_args(p)
+        p.add_argument("--log", required=True, metavar="FILE.csv",
+                       help="CSV with t, q_1..q_n, [dq_1..dq_n], tau_1..tau_n")
+        p.add_argument("--window", type=int, default=21, metavar="N",
+                       help="samples of the zero-phase local cubic fit (odd, default 21)")
+        p.add_argument("--json", action="store_true", help="print the result as JSON")
+        p.add_argument("--out", metavar="DIR", help=f"write the {name} figure and files")
+        p.add_argument("--force", action="store_true", help="write into an existing --out")
+
+    rpl = sub.add_parser("replay", help="predict a measured log's torques with the model")
+    log_args(rpl, "replay")
+    rpl.set_defaults(func=_cmd_replay)
+
+    idf = sub.add_parser("identify", help="fit a friction law to a log's τ − RNEA")
+    log_args(idf, "identify")
+    idf.add_argument("--friction", required=True,
+                     choices=("viscous-coulomb", "stribeck", "sigmoid"), help="the law")
+    idf.add_argument("--min-speed", type=float, default=0.02, metavar="RAD/S",
+                     help="sign-based laws drop samples with |q̇| below it (default 0.02)")
+    idf.set_defaults(func=_cmd_identify)
 
     swp = sub.add_parser("sweep", help="run a grid or sampled sweep of config keys, resumably")
     config_args(swp)

@@ -43,3 +43,7 @@ class OutputExistsError(FccPinError, FileExistsError):
 
 class FccPinWarning(UserWarning):
     """A run was adjusted or may misbehave (reference scaled, M̄ outside eq. 12)."""
+
+
+class LogError(FccPinError, ValueError):
+    """A measured log (CSV) cannot be used: a missing column, a bad value or too few rows."""

@@ -21,7 +21,9 @@ ALLOWED: dict[str, set[str]] = {
     "model": SHARED | {"model"},
     "plant": SHARED | {"model", "plant"},
     "loop": SHARED | {"config", "model", "plant", "controllers", "loop"},
-    "experiments": SHARED | {"config", "model", "plant", "controllers", "loop", "experiments"},
+    "identification": SHARED | {"config", "model", "plant", "identification"},
+    "experiments": SHARED
+    | {"config", "model", "plant", "controllers", "loop", "identification", "experiments"},
     "report": SHARED
     | {"config", "model", "plant", "controllers", "loop", "experiments", "report"},
     "viz": SHARED | {"config", "model", "loop", "viz"},
