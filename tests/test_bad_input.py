@@ -110,7 +110,8 @@ CLI_CASES = {
                      Whole("robot.urdf = '/nonexistent/arm.urdf': no such file")),
     "robot-unknown-name": (["--set", "robot.name=ur55"],
                            Whole("robot.name = 'ur55': not a shipped arm ('paper-2dof', "
-                                 "'panda-gaz') nor a robot of example-robot-data; did you mean 'ur5', 'ur3', 'ur10'?")),
+                                 "'panda-gaz') nor a robot of example-robot-data; did you "
+                                 "mean 'ur5', 'ur3', 'ur10'?")),
     "robot-floating-base": (["--set", "robot.name=solo12"],
                             Whole("robot.name = 'solo12': has a floating base (JointModelFreeFlyer "
                                   "'root_joint') and 4 kinematic chains: expected one arm; set "
