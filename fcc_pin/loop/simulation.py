@@ -29,6 +29,7 @@ from fcc_pin.model.mbar import check_mbar, default_mbar
 from fcc_pin.model.robot import PAPER_ARM, Robot, load_robot_from_config
 from fcc_pin.plant.disturbance import disturbance_table, payload_change
 from fcc_pin.plant.friction import JointFriction
+from fcc_pin.plant.friction_presets import preset_changes
 from fcc_pin.plant.plant import Plant
 from fcc_pin.vectors import per_joint
 
@@ -64,6 +65,7 @@ def resolve(config: RunConfig, robot: Robot) -> tuple[RunConfig, object]:
         warnings.warn(f"reference adjusted to the robot's limits: {message}", FccPinWarning,
                       stacklevel=3)  # fmt: skip
     changes = {f"trajectory.{k}": v for k, v in trajectory.to_config().items()}
+    changes.update(preset_changes(config.plant.friction, robot.n_joints, robot.name))
     mbar = getattr(config.controller, "mbar", None)
     if mbar == "auto":
         if robot.name == PAPER_ARM and config.robot.urdf is None:

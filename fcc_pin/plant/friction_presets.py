@@ -116,6 +116,23 @@ def read_preset_file(path: str) -> dict[str, FrictionPreset]:
     return presets
 
 
+def preset_changes(config: Any, n_joints: int, robot_name: str = "") -> dict[str, Any]:
+    """The dotted ``plant.friction.*`` changes ``config``'s preset makes (empty without one).
+
+    :func:`fcc_pin.loop.simulation.resolve` writes them into the run's resolved config,
+    so its ``config.json`` shows the values that were simulated.
+    """
+    applied = apply_preset(config, n_joints, robot_name)
+    if applied is config:
+        return {}
+    preset_keys = [k for k in PRESET_KEYS if getattr(applied, k) != getattr(config, k)]
+    return {f"plant.friction.{k}": _plain(getattr(applied, k)) for k in preset_keys}
+
+
+def _plain(value: Any) -> Any:
+    return list(value) if isinstance(value, tuple) else value
+
+
 def apply_preset(config: Any, n_joints: int, robot_name: str = "") -> Any:
     """Return ``config`` (a FrictionConfig) with its ``preset``'s keys set; unchanged without one.
 

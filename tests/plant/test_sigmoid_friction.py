@@ -123,3 +123,14 @@ def test_mujoco_refuses_the_sigmoid_law_in_one_line():
     assert str(info.value).startswith("plant.friction.phi1 = [20.0, 10.0]: plant.engine = "
                                       '"mujoco" has no sigmoid friction')  # fmt: skip
     assert "\n" not in str(info.value)
+
+
+def test_the_resolved_config_shows_the_preset_values():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        result = fcc_pin.simulate(config("robot.name=panda-gaz", "plant.friction.preset=gaz2019",
+                                         "sim.duration=0.01"))  # fmt: skip
+    friction = result.config.plant.friction
+    assert [list(getattr(friction, k)) for k in ("phi1", "phi2", "phi3")] == [
+        list(GAZ2019_FRICTION[k]) for k in ("phi1", "phi2", "phi3")]
+    assert friction.preset == "gaz2019"  # applying it again changes nothing
