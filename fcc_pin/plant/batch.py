@@ -15,6 +15,12 @@ table and state may all differ) and advances them one control period at a time:
   paper's arm against 0.9 µs for CRBA + NLE, and 7 µs against 1.9 µs on UR5; M⁻¹ from
   n + 1 batched ABA columns costs more still (0.66 µs per column on the paper's arm).
 
+The friction laws (Coulomb, Stribeck, LuGre, cogging, sigmoid) are the compiled functions
+of :mod:`fcc_pin.plant.friction`, inlined into these kernels. numba's cache keys a kernel
+on *this* file only, not on the functions it calls from other files: a change of a law
+in ``friction.py`` or ``integrators.py`` must also touch this file (or clear
+``__pycache__``), or a stale cached kernel keeps the old law.
+
 Each run's arithmetic is exactly the single plant's, on its own slice of the stacked
 arrays, so a run's trajectory is bit for bit the same alone, in any batch, at any
 batch size and with any number of threads. Runs whose ``active`` flag is 0 are skipped.
