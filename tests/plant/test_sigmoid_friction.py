@@ -134,3 +134,14 @@ def test_the_resolved_config_shows_the_preset_values():
     assert [list(getattr(friction, k)) for k in ("phi1", "phi2", "phi3")] == [
         list(GAZ2019_FRICTION[k]) for k in ("phi1", "phi2", "phi3")]
     assert friction.preset == "gaz2019"  # applying it again changes nothing
+
+
+@pytest.mark.parametrize("integrator", ["sticking", "semi-implicit-euler"])
+def test_the_law_adds_to_lugre_too(integrator):
+    # LuGre's bristle torque plus the sigmoid: the run differs from LuGre alone, and the
+    # extra torque TDC spends is the sigmoid's order (φ1 = 20 / 10 N·m)
+    lugre = ["plant.friction.model=lugre", "plant.friction.fc=5", f"plant.integrator={integrator}"]
+    with_law = run(*lugre)
+    alone = fcc_pin.simulate(config(*SIGMOID[3:], *lugre))
+    gap = np.max(np.abs(with_law.u - alone.u), axis=0)
+    assert np.all(gap > 1.0) and np.all(gap < 2 * np.array([20.0, 10.0]))
