@@ -301,7 +301,8 @@ def _cmd_identify(args: argparse.Namespace) -> int:
     from fcc_pin.identification.outputs import write_identify_outputs
 
     config, robot, log = _log_inputs(args)
-    fit, result, dq = identify(log, robot, args.friction, args.window, args.min_speed)
+    fit, result, dq = identify(log, robot, args.friction, args.window, args.min_speed,
+                               args.rigid_body)  # fmt: skip
     paths = []
     if args.out:
         keys = {k: v for k, v in config_to_dict(config.robot).items() if v not in (None, "", [])}
@@ -310,6 +311,14 @@ def _cmd_identify(args: argparse.Namespace) -> int:
              f"({log.t.shape[0]} samples, window {args.window})\n"
              f"{fit.format_table(robot.joint_names)}\n\nafter the fitted friction:\n"
              f"{result.format_table()}")  # fmt: skip
+    body = result.extra.get("rigid_body")
+    if body:
+        masses = ", ".join(f"{m:.4g}" for m in body["mass"])
+        table += (f"\n\nrigid body: {body['base_parameters']} base parameters, physically "
+                  f"consistent: {body['physically_consistent']}; link masses (kg) {masses}")
+        table += "\nRMS τ − τ_f − Y·π (N·m), configured → identified: " + ", ".join(
+            f"{a:.3g} → {b:.3g}" for a, b in zip(body["rms_rigid_body_before"],
+                                                 body["rms_rigid_body_after"], strict=True))
     return _print_result(result, args, table, paths)
 
 
@@ -405,6 +414,9 @@ def build_parser() -> argparse.ArgumentParser:
                      choices=("viscous-coulomb", "stribeck", "sigmoid"), help="the law")
     idf.add_argument("--min-speed", type=float, default=0.02, metavar="RAD/S",
                      help="sign-based laws drop samples with |q̇| below it (default 0.02)")
+    idf.add_argument("--rigid-body", action="store_true",
+                     help="also fit every link's inertial parameters (physically consistent, "
+                          "from the configured model), alternating with the friction fit")
     idf.set_defaults(func=_cmd_identify)
 
     swp = sub.add_parser("sweep", help="run a grid or sampled sweep of config keys, resumably")

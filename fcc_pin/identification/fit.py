@@ -218,18 +218,81 @@ def fit_friction(law: str, dq: np.ndarray, residual: np.ndarray,
     return FrictionFit(law, values, errors, used, float(min_speed))
 
 
-def identify(log: Any, robot: Any, law: str, window: int = 21,
-             min_speed: float = 0.02) -> tuple[FrictionFit, ReplayResult, np.ndarray]:  # fmt: skip
-    """Fit ``law`` to ``log`` with ``robot``'s rigid-body model.
+BOUNDS = {"viscous-coulomb": ([0.0, 0.0, -np.inf], [np.inf, np.inf, np.inf]),
+          "stribeck": ([0.0, 0.0, 0.0, 1e-4], [np.inf, np.inf, np.inf, 10.0]),
+          "sigmoid": ([0.0, 0.01, -1.0], [np.inf, 1e3, 1.0])}  # fmt: skip
+"""Bounds of each law's parameters in the joint fit (stribeck: fv, fc, fs − fc, vs)."""
+
+
+def _joint_friction(fit: FrictionFit, Y: np.ndarray, dq: np.ndarray, tau: np.ndarray,
+                    keep: np.ndarray) -> np.ndarray:  # fmt: skip
+    """Friction parameters (n, p) fitted jointly with unconstrained base parameters.
+
+    Variable projection: for given friction the best rigid body is the linear least
+    squares on Y's columns, so the friction parameters minimise the part of
+    τ − τ_f orthogonal to them, ‖(1 − QQᵀ)(τ − τ_f)‖ over the kept rows (Y = QR).
+    """
+    names = FRICTION_LAWS[fit.law]
+    n = dq.shape[1]
+    x0 = np.array([[fit.values[k][j] for k in names] for j in range(n)])
+    if fit.law == "stribeck":
+        x0[:, 2] = np.maximum(x0[:, 2] - x0[:, 1], 0.0)
+    rows = keep.reshape(-1)
+    Q, _ = np.linalg.qr(Y[rows])
+    y = tau.reshape(-1)[rows]
+
+    def full(x: np.ndarray) -> np.ndarray:
+        x = x.reshape(n, len(names)).copy()
+        if fit.law == "stribeck":
+            x[:, 2] += x[:, 1]
+        return x
+
+    def fun(x: np.ndarray) -> np.ndarray:
+        p = full(x)
+        f = np.column_stack([law_torque(fit.law, p[j], dq[:, j]) for j in range(n)])
+        r = y - f.reshape(-1)[rows]
+        return r - Q @ (Q.T @ r)
+
+    lo, hi = BOUNDS[fit.law]
+    start = np.clip(x0.reshape(-1), np.tile(lo, n), np.tile(hi, n))
+    sol = least_squares(fun, start, bounds=(np.tile(lo, n), np.tile(hi, n)), x_scale="jac")
+    return full(sol.x)
+
+
+def identify(log: Any, robot: Any, law: str, window: int = 21, min_speed: float = 0.02,
+             rigid_body: bool = False) -> tuple[FrictionFit, ReplayResult, np.ndarray]:  # fmt: skip
+    """Fit ``law`` to ``log`` with ``robot``'s rigid-body model (or with its own, too).
+
+    With ``rigid_body``, the friction is first fitted jointly with unconstrained base
+    parameters (variable projection, :func:`_joint_friction`), then every link's inertial
+    parameters are fitted physically consistently to τ − τ_f
+    (:mod:`fcc_pin.identification.rigid_body`, from the configured model), and the
+    friction is refitted on τ − Y·π for its standard errors (conditional on π); the JSON
+    gains a ``rigid_body`` entry.
 
     Returns:
         The fit, a :class:`~fcc_pin.identification.replay.ReplayResult` whose prediction
-        is RNEA + the fitted friction (its ``extra`` holds the fit's JSON), and the
-        filtered velocities q̇ (rad/s, (N, n)) the fit used.
+        is the rigid body + the fitted friction (its ``extra`` holds the fit's JSON), and
+        the filtered velocities q̇ (rad/s, (N, n)) the fit used.
     """
     motion = estimate_motion(log, window)
     rigid = rigid_body_torque(robot, motion)
     fit = fit_friction(law, motion.dq, log.tau - rigid, min_speed)
+    extra: dict[str, Any] = {}
+    if rigid_body:
+        from fcc_pin.identification.rigid_body import fit_rigid_body, regressor
+
+        Y = regressor(robot, motion.q, motion.dq, motion.ddq)
+        keep = np.abs(motion.dq) >= (min_speed if law != "sigmoid" else 0.0)
+        joint = _joint_friction(fit, Y, motion.dq, log.tau, keep)
+        names = FRICTION_LAWS[law]
+        values = {k: joint[:, i] for i, k in enumerate(names)}
+        joint_fit = FrictionFit(law, values, fit.errors, fit.samples, fit.min_speed)
+        body = fit_rigid_body(robot, Y, log.tau - joint_fit.torque(motion.dq))
+        rigid = (Y @ body.parameters).reshape(log.tau.shape)
+        fit = fit_friction(law, motion.dq, log.tau - rigid, min_speed)
+        extra["rigid_body"] = body.to_json()
     predicted = rigid + fit.torque(motion.dq)
-    result = ReplayResult(robot.joint_names, log.t, log.tau, predicted, fit.to_json())
+    result = ReplayResult(robot.joint_names, log.t, log.tau, predicted,
+                          {**fit.to_json(), **extra})  # fmt: skip
     return fit, result, motion.dq
