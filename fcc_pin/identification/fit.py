@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 from scipy.optimize import least_squares, lsq_linear
+from scipy.special import expit
 
 from fcc_pin.errors import ConfigError
 from fcc_pin.identification.replay import ReplayResult, estimate_motion, rigid_body_torque
@@ -53,7 +54,7 @@ def law_torque(law: str, x: np.ndarray, dq: np.ndarray) -> np.ndarray:
     if law == "stribeck":
         return x[0] * dq + (x[1] + (x[2] - x[1]) * np.exp(-((dq / x[3]) ** 2))) * s
     phi1, phi2, phi3 = x
-    return phi1 / (1.0 + np.exp(-phi2 * (dq + phi3))) - phi1 / (1.0 + np.exp(-phi2 * phi3))
+    return phi1 * (expit(phi2 * (dq + phi3)) - expit(phi2 * phi3))  # no overflow for large φ2
 
 
 def _standard_errors(jac: np.ndarray, residual: np.ndarray) -> np.ndarray:
@@ -109,8 +110,8 @@ def _fit_sigmoid(dq: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]
         if best is None or sol.cost < best.cost:
             best = sol
     phi1, phi2, phi3 = best.x
-    a = 1.0 / (1.0 + np.exp(-phi2 * (dq + phi3)))
-    b = 1.0 / (1.0 + np.exp(-phi2 * phi3))
+    a = expit(phi2 * (dq + phi3))
+    b = expit(phi2 * phi3)
     jac = np.column_stack([a - b, phi1 * (a * (1 - a) * (dq + phi3) - b * (1 - b) * phi3),
                            phi1 * phi2 * (a * (1 - a) - b * (1 - b))])  # fmt: skip
     return best.x, _standard_errors(jac, best.fun)
