@@ -21,7 +21,6 @@ built (:func:`per_joint`).
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import json
 import sys
 from collections.abc import Mapping, Sequence
@@ -31,6 +30,7 @@ from typing import Any, Literal
 
 from fcc_pin.config_values import (
     build,
+    config_hash,
     config_to_dict,
     convert,
     field_types,
@@ -154,6 +154,11 @@ class FrictionConfig:
         cogging_amplitude: Amplitude A of the cogging torque A·sin(N·q + φ) (N·m).
         cogging_cycles: Cogging cycles N per revolution.
         cogging_phase: Cogging phase φ (rad).
+        phi1, phi2, phi3: Sigmoid law φ1/(1+e^(−φ2(q̇+φ3))) − φ1/(1+e^(−φ2φ3)) per joint
+            (N·m, s/rad, rad/s; off while φ1 = 0), Gaz et al. 2019's Panda friction.
+        preset: A named table that sets the keys it names (``"gaz2019"``: the Panda's
+            sigmoid law; see :mod:`fcc_pin.plant.friction_presets`); empty: none.
+        preset_file: A TOML file of user presets, one ``[name]`` table each.
         scale: ``"absolute"`` (values in N·m, N·m·s/rad) or ``"effort"``: fc, fs and
             cogging_amplitude are fractions of each joint's effort limit, and fv is the
             fraction of the effort limit reached at the joint's velocity limit — a
@@ -171,6 +176,11 @@ class FrictionConfig:
     cogging_amplitude: Vector = field(default=0.0, metadata=ge0("N·m"))
     cogging_cycles: Vector = field(default=50.0, metadata=ge0("cycles/rev"))
     cogging_phase: Vector = 0.0
+    phi1: Vector = field(default=0.0, metadata=ge0("N·m"))
+    phi2: Vector = field(default=1.0, metadata=gt0("s/rad"))
+    phi3: Vector = 0.0
+    preset: str = ""
+    preset_file: str = ""
 
 
 @dataclass(frozen=True)
@@ -564,29 +574,3 @@ def _replace_path(node: Any, path: list[str], value: Any, prefix: str) -> Any:
     else:
         new = convert(value, field_types(cls)[head], dotted, fields[head].metadata)
     return dataclasses.replace(node, **{head: new})
-
-
-def config_hash(config: RunConfig) -> str:
-    """Stable content hash of a config: SHA-256 (hex) of its canonical JSON.
-
-    Equal configs (``==``) hash alike — a list and a tuple, ``5`` and ``5.0``, a numpy
-    and a Python number give one hash — on every machine and Python version: keys
-    sorted, no whitespace, numbers as floats in their shortest round-trip form.
-    """
-    text = json.dumps(_canonical(config), sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(text.encode("utf-8")).hexdigest()
-
-
-def _canonical(value: Any) -> Any:
-    """``value`` as plain JSON data, every non-bool number a float."""
-    if dataclasses.is_dataclass(value):
-        return {f.name: _canonical(getattr(value, f.name)) for f in dataclasses.fields(value)}
-    if isinstance(value, (tuple, list)):
-        return [_canonical(v) for v in value]
-    if isinstance(value, Mapping):
-        return {str(k): _canonical(v) for k, v in value.items()}
-    if hasattr(value, "tolist"):  # a numpy array or scalar
-        return _canonical(value.tolist())
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        return float(value)
-    return value

@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import functools
+import hashlib
 import json
 import math
 import types
@@ -213,3 +214,30 @@ def config_to_dict(config: Any) -> dict[str, Any]:
 
     return plain(dataclasses.asdict(config))
 
+
+def config_hash(config: Any) -> str:
+    """Stable content hash of a config (a :class:`~fcc_pin.config.RunConfig`): SHA-256 (hex).
+
+    The hash is of the config's canonical JSON.
+
+    Equal configs (``==``) hash alike — a list and a tuple, ``5`` and ``5.0``, a numpy
+    and a Python number give one hash — on every machine and Python version: keys
+    sorted, no whitespace, numbers as floats in their shortest round-trip form.
+    """
+    text = json.dumps(_canonical(config), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _canonical(value: Any) -> Any:
+    """``value`` as plain JSON data, every non-bool number a float."""
+    if dataclasses.is_dataclass(value):
+        return {f.name: _canonical(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, (tuple, list)):
+        return [_canonical(v) for v in value]
+    if isinstance(value, Mapping):
+        return {str(k): _canonical(v) for k, v in value.items()}
+    if hasattr(value, "tolist"):  # a numpy array or scalar
+        return _canonical(value.tolist())
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value)
+    return value

@@ -29,8 +29,9 @@ ALLOWED: dict[str, set[str]] = {
     "plant": SHARED | {"model", "plant"},
     "loop": SHARED | {"config", "model", "plant", "controllers", "loop"},
     "runs": SHARED | {"config", "model", "loop", "runs"},
+    "identification": SHARED | {"config", "model", "plant", "identification"},
     "experiments": SHARED
-    | {"config", "model", "plant", "controllers", "loop", "runs", "experiments"},
+    | {"config", "model", "plant", "controllers", "loop", "runs", "identification", "experiments"},
     "report": SHARED
     | {"config", "model", "plant", "controllers", "loop", "runs", "experiments", "report"},
     "viz": SHARED | {"config", "model", "loop", "runs", "viz"},

@@ -31,6 +31,7 @@ from fcc_pin.model.mbar import check_mbar, default_mbar
 from fcc_pin.model.robot import PAPER_ARM, Robot, load_robot_from_config
 from fcc_pin.plant.disturbance import disturbance_table, payload_change
 from fcc_pin.plant.friction import JointFriction
+from fcc_pin.plant.friction_presets import preset_changes
 from fcc_pin.plant.plant import Plant
 from fcc_pin.vectors import Vector, per_joint
 
@@ -67,7 +68,7 @@ class ResolvedRun:
     @functools.cached_property
     def result_config(self) -> RunConfig:
         """The config a result records: the reference, M̄ and ``sim.log_every`` explicit."""
-        return _explicit(self.config, self.trajectory, self.mbar).with_(
+        return _explicit(self.config, self.robot, self.trajectory, self.mbar).with_(
             sim__log_every=self.log_every
         )
 
@@ -80,7 +81,8 @@ def _resolve_reference(
     Warns when the reference was adjusted or a given M̄ violates eq. 12.
     """
     friction = JointFriction.from_config(
-        config.plant.friction, robot.n_joints, robot.effort_limit, robot.velocity_limit
+        config.plant.friction, robot.n_joints, robot.effort_limit, robot.velocity_limit,
+        robot.name,
     )
     trajectory, messages = make_run_reference(
         config.trajectory, robot, config.sim.duration, friction
@@ -101,9 +103,12 @@ def _resolve_reference(
     return friction, trajectory, mbar
 
 
-def _explicit(config: RunConfig, trajectory: Trajectory, mbar: Vector | None) -> RunConfig:
-    """``config`` with the resolved reference and M̄ written in."""
+def _explicit(
+    config: RunConfig, robot: Robot, trajectory: Trajectory, mbar: Vector | None
+) -> RunConfig:
+    """``config`` with the resolved reference, friction preset values and M̄ written in."""
     changes = {f"trajectory__{k}": v for k, v in trajectory.to_config().items()}
+    changes.update(preset_changes(config.plant.friction, robot.n_joints, robot.name))
     if mbar is not None:
         changes["controller__mbar"] = mbar
     return config.with_(**changes)
@@ -146,7 +151,7 @@ def resolve(config: RunConfig, robot: Robot) -> tuple[RunConfig, Trajectory]:
         ConfigError: When the reference leaves the limits under ``"refuse"``.
     """
     _, trajectory, mbar = _resolve_reference(config, robot)
-    return _explicit(config, trajectory, mbar), trajectory
+    return _explicit(config, robot, trajectory, mbar), trajectory
 
 
 @numba.njit(cache=True)
