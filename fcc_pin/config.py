@@ -509,7 +509,8 @@ def override_changes(overrides: Sequence[str]) -> dict[str, Any]:
 def replace(config: RunConfig, **changes: Any) -> RunConfig:
     """Return a validated copy of ``config`` with typed nested ``changes``.
 
-    Each keyword is a field path joined by ``__``; changes apply in order::
+    Each keyword is a field path joined by ``__``; changes apply in order, each checked
+    as it is applied::
 
         replace(cfg, plant__friction__fv=50.0, controller__eta=100.0)
         cfg.with_(plant__friction__fv=50.0, controller__eta=100.0)   # the same
