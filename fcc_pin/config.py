@@ -28,6 +28,7 @@ import numpy as np
 
 from fcc_pin.controllers import CONTROLLERS, ControllerConfig
 from fcc_pin.errors import ConfigError
+from fcc_pin.presets import expand_sensing_preset
 from fcc_pin.vectors import Vector, ge0, gt0
 
 if sys.version_info >= (3, 11):
@@ -245,7 +246,8 @@ class SensingConfig:
 
     The chain is: encoder quantisation → position noise → velocity (sensor + noise,
     or backward difference of the measured positions) → acceleration for TDE →
-    measurement delay → optional first-order filter on the acceleration.
+    measurement delay → optional first-order filter on the acceleration. The key
+    ``preset`` (``"ideal"``, ``"realistic"``) sets them all at once: :mod:`fcc_pin.presets`.
 
     Attributes:
         acceleration: Source of the TDE acceleration q̈_{k−1}: ``"ideal"`` (default: the
@@ -436,6 +438,8 @@ def _build(cls: type, data: Any, prefix: str) -> Any:
         raise ConfigError(f"{where} = {_describe(data)}: expected a table of keys")
     if cls is ControllerConfig or (isinstance(cls, type) and issubclass(cls, ControllerConfig)):
         cls = _controller_class(data, prefix)
+    if cls is SensingConfig and "preset" in data:  # fcc_pin.presets: named sensing setups
+        data = expand_sensing_preset(data, prefix or "sensing")
     hints = typing.get_type_hints(cls)
     names = [f.name for f in dataclasses.fields(cls)]
     for key in data:
@@ -519,6 +523,7 @@ def apply_overrides(data: Mapping[str, Any], overrides: Sequence[str]) -> dict[s
 
     Setting ``controller.name`` to another controller drops the previous controller's
     keys that only it knows, so ``--set controller.name=tdc`` works on any base config.
+    Setting ``sensing.preset`` replaces every sensing key (:mod:`fcc_pin.presets`).
     """
     result = json.loads(json.dumps(data))
     for text in overrides:
@@ -532,6 +537,8 @@ def apply_overrides(data: Mapping[str, Any], overrides: Sequence[str]) -> dict[s
                     f"--set {text!r}: {'.'.join(parts[: i + 1])} is a value, not a table"
                 )
             node = child
+        if parts == ["sensing", "preset"]:  # a preset sets every sensing key
+            node.clear()
         if parts == ["controller", "name"] and node.get("name", value) != value:
             new = CONTROLLERS.get(value) if isinstance(value, str) else None
             known = {f.name for f in dataclasses.fields(new.config)} if new else set()
