@@ -1,4 +1,4 @@
-"""Command line: ``fcc-pin reproduce | simulate | check-model``."""
+"""Command line: ``fcc-pin reproduce | simulate | tune | check-model`` and more."""
 
 from __future__ import annotations
 
@@ -252,6 +252,51 @@ def _cmd_stability(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_tune(args: argparse.Namespace) -> int:
+    from fcc_pin.experiments.sweep import ProgressBar
+    from fcc_pin.experiments.tuning import DEFAULT_PATH, TuningProtocol, run_tuning, save_tuning
+    from fcc_pin.experiments.tuning.summary import format_tuning
+
+    protocol = TuningProtocol(budget=args.budget, sensings=tuple(args.sensing.split(",")),
+                              controllers=tuple(args.controllers.split(",")))  # fmt: skip
+    where = args.scheduler or f"{args.workers or 'all'} local workers"
+    _progress(f"tune: {protocol.n_runs()} runs ({protocol.budget} parameter sets × "
+              f"{len(protocol.cases)} cases per controller and sensing) on {where}")  # fmt: skip
+    bar = ProgressBar()
+    try:
+        result = run_tuning(protocol, workers=args.workers, scheduler=args.scheduler,
+                            progress=bar)  # fmt: skip
+    finally:
+        bar.close()
+    path = save_tuning(result, args.out or DEFAULT_PATH)
+    print(format_tuning(result))
+    print(f"wrote {path}")
+    return 0
+
+
+def _cmd_verdicts(args: argparse.Namespace) -> int:
+    from fcc_pin.experiments.reproduce import process_pool
+    from fcc_pin.experiments.sweep import ProgressBar
+    from fcc_pin.experiments.tuning import DEFAULT_PATH, load_tuning
+    from fcc_pin.experiments.tuning.verdicts import format_verdicts, run_verdicts
+
+    tuning = load_tuning(args.tuned or DEFAULT_PATH)
+    bar = ProgressBar()
+    started = time.perf_counter()
+    try:
+        with process_pool(args.jobs) as pool:
+            data = run_verdicts(tuning, executor=pool, progress=bar)
+    finally:
+        bar.close()
+    print(format_verdicts(data))
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as fh:
+            json.dump(data.to_json(), fh, indent=1, default=float)
+        print(f"wrote {args.json}")
+    _progress(f"verdicts in {time.perf_counter() - started:.0f} s")
+    return 0
+
+
 def _cmd_check_model(args: argparse.Namespace) -> int:
     from fcc_pin.model.check import check_model
 
@@ -366,6 +411,25 @@ def build_parser() -> argparse.ArgumentParser:
                       help="simulated seconds per run (default 20)")  # fmt: skip
     stab.add_argument("--rtol", type=float, default=None, help="bracket tolerance (default 0.05)")
     stab.set_defaults(func=_cmd_stability)
+
+    tune = sub.add_parser("tune", help="tune every compared controller alike (issue 19)")
+    tune.add_argument("--budget", type=int, default=20,
+                      help="parameter sets per controller and sensing (default 20)")
+    tune.add_argument("--sensing", default="ideal,realistic",
+                      help="sensing presets, comma-separated (default ideal,realistic)")
+    tune.add_argument("--controllers", default="tdc,ntsm,fcc,ivf,fls",
+                      help="controllers to tune, comma-separated (default all compared)")
+    tune.add_argument("--workers", type=int, default=None, help="local processes (default: cores)")
+    tune.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on this Dask scheduler")
+    tune.add_argument("--out", metavar="FILE",
+                      help="where to write the result (default: the package's data/tuned.json)")
+    tune.set_defaults(func=_cmd_tune)
+
+    ver = sub.add_parser("verdicts", help="three verdicts per controller-comparison claim")
+    ver.add_argument("--tuned", metavar="FILE", help="tuning result (default: the package's)")
+    ver.add_argument("--jobs", type=int, default=None, help="worker processes (default: cores)")
+    ver.add_argument("--json", metavar="FILE", help="also write the verdicts as JSON")
+    ver.set_defaults(func=_cmd_verdicts)
 
     chk = sub.add_parser("check-model", help="closed form (eqs. 38-41) vs Pinocchio")
     chk.add_argument("--states", type=int, default=1000, help="random states (default 1000)")

@@ -1,0 +1,282 @@
+"""Three verdicts per controller-comparison claim (issue 19).
+
+The conditions: paper's parameters / equal tuning under ideal sensing / equal tuning
+under realistic sensing.
+
+Claims are numbered as in the report's claims table (``fcc_pin.report.claims``) at the
+time of writing; the predicates are the report's readings, restated on the reduced
+runs of :mod:`~fcc_pin.experiments.tuning.evaluation`:
+
+- 7 (§4.2) ``normal``: FCC is the best of TDC, NTSM, FCC in MAV, RMS and Var on every
+  joint;
+- 8 (§4.3) ``significant``: the same;
+- 9 (§4.2) ``normal``: FCC tracks better than NTSM (MAV, RMS and Var on every joint);
+- 13 (§4.3) ``significant``: FCC has the best transient of the three — smallest
+  first-cycle peak |e| from rest and shortest settling into |e| ≤ 0.01 rad from rest
+  and from an offset, every joint;
+- 22 (§4.4, Fig. 14) ``significant``: FCC's box is the lowest and its whiskers the
+  shortest (means over joints of the IQR and of the whisker range, all samples).
+
+A verdict is ``None`` (not testable) when a run it needs has no metrics (diverged).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from fcc_pin.experiments.metrics import Metrics
+from fcc_pin.experiments.tuning.evaluation import (
+    CONDITION_LABELS,
+    CONDITIONS,
+    TRIO,
+    ConditionRuns,
+    run_conditions,
+)
+from fcc_pin.experiments.tuning.protocol import TuningResult
+
+__all__ = [
+    "CLAIMS",
+    "INDICES",
+    "ClaimVerdicts",
+    "Verdict",
+    "VerdictData",
+    "best_in_all",
+    "format_verdicts",
+    "judge_claims",
+    "run_verdicts",
+]
+
+INDICES: tuple[str, ...] = ("MAV", "RMS", "Var")
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """One claim judged under one condition.
+
+    Attributes:
+        condition: A key of :data:`~fcc_pin.experiments.tuning.evaluation.CONDITIONS`.
+        holds: ``True``/``False``, or ``None`` when not testable.
+        measured: The numbers behind it, as text.
+        numbers: The same numbers, as data.
+    """
+
+    condition: str
+    holds: bool | None
+    measured: str
+    numbers: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class ClaimVerdicts:
+    """A claim's three verdicts.
+
+    Attributes:
+        number: The claim's row in the report's claims table.
+        claim: The claim in our words.
+        where: The paper's section.
+        verdicts: One :class:`Verdict` per condition, in condition order.
+    """
+
+    number: int
+    claim: str
+    where: str
+    verdicts: tuple[Verdict, ...]
+
+    def holds(self, condition: str) -> bool | None:
+        """The verdict under ``condition``."""
+        return next(v.holds for v in self.verdicts if v.condition == condition)
+
+    def change(self) -> str:
+        """Which verdict changes: ``"none"``, ``"tuning"``, ``"sensing"`` or both."""
+        have = {v.condition for v in self.verdicts}
+        parts = []
+        if {"paper", "tuned-ideal"} <= have and self.holds("paper") != self.holds("tuned-ideal"):
+            parts.append("tuning")
+        if {"tuned-ideal", "tuned-realistic"} <= have and (
+            self.holds("tuned-ideal") != self.holds("tuned-realistic")
+        ):
+            parts.append("sensing")
+        return " and ".join(parts) or "none"
+
+
+def best_in_all(by: Mapping[str, Metrics], names: Sequence[str], who: str) -> bool | None:
+    """Whether ``who`` has the smallest MAV, RMS and Var on every joint among ``names``.
+
+    ``None`` when ``who`` or a second controller has no metrics.
+    """
+    names = [n for n in names if n in by]
+    if who not in names or len(names) < 2:
+        return None
+    for index in INDICES:
+        values = np.array([getattr(by[n], index) for n in names], dtype=float)
+        if np.any(values[names.index(who)] > values.min(axis=0)):
+            return False
+    return True
+
+
+def _fmt(values: Sequence[float]) -> str:
+    return ", ".join(f"{x:.3g}" for x in values)
+
+
+def _best_of_trio(runs: ConditionRuns, scenario: str) -> Verdict:
+    by = runs.metrics(scenario)
+    numbers = {n: {i: list(getattr(by[n], i)) for i in INDICES} for n in TRIO if n in by}
+    holds = best_in_all(by, TRIO, "fcc") if all(n in by for n in TRIO) else None
+    measured = "; ".join(
+        f"{n.upper()} RMS {_fmt(numbers[n]['RMS'])}, Var {_fmt(numbers[n]['Var'])}"
+        for n in numbers
+    )
+    return Verdict(runs.condition, holds, measured or "no runs", numbers)
+
+
+def _claim_7(runs: ConditionRuns) -> Verdict:
+    return _best_of_trio(runs, "normal")
+
+
+def _claim_8(runs: ConditionRuns) -> Verdict:
+    return _best_of_trio(runs, "significant")
+
+
+def _claim_9(runs: ConditionRuns) -> Verdict:
+    by = runs.metrics("normal")
+    if "fcc" not in by or "ntsm" not in by:
+        return Verdict(runs.condition, None, "FCC or NTSM has no metrics", {})
+    ratios = {i: [a / b if b > 0 else math.inf for a, b in
+                  zip(getattr(by["fcc"], i), getattr(by["ntsm"], i), strict=True)]
+              for i in INDICES}  # fmt: skip
+    holds = all(r < 1 for rs in ratios.values() for r in rs)
+    measured = "FCC/NTSM " + "; ".join(f"{i} {_fmt(r)}" for i, r in ratios.items())
+    return Verdict(runs.condition, holds, measured, {"fcc_over_ntsm": ratios})
+
+
+def _claim_13(runs: ConditionRuns) -> Verdict:
+    got = {(st, n): runs.get(st, "significant", n) for st in ("rest", "offset") for n in TRIO}
+    if any(e is None or e.transient is None for e in got.values()):
+        return Verdict(runs.condition, None, "a transient run has no result", {})
+    peak = {n: got[("rest", n)].transient.peak_first_cycle.tolist() for n in TRIO}  # type: ignore[union-attr]
+    settle = {st: {n: got[(st, n)].transient.settling_time.tolist() for n in TRIO}  # type: ignore[union-attr]
+              for st in ("rest", "offset")}  # fmt: skip
+    ok = all(np.all(np.array(peak["fcc"]) <= np.array(peak[n])) for n in TRIO)
+    for st in settle:
+        ok &= all(np.all(np.array(settle[st]["fcc"]) <= np.array(settle[st][n])) for n in TRIO)
+    measured = "rest peak " + "; ".join(f"{n.upper()} {_fmt(peak[n])}" for n in TRIO) + " rad"
+    for st, by in settle.items():
+        measured += f" · {st} settling " + "; ".join(f"{n.upper()} {_fmt(by[n])}" for n in TRIO)
+    numbers = {"peak_first_cycle_rest": peak, "settling_time": settle}
+    return Verdict(runs.condition, bool(ok), measured + " s", numbers)
+
+
+def _claim_22(runs: ConditionRuns) -> Verdict:
+    got = {n: runs.get("reference", "significant", n) for n in TRIO}
+    if any(e is None or not e.box for e in got.values()):
+        return Verdict(runs.condition, None, "a significant-friction run has no result", {})
+    iqr = {n: float(np.mean([b["iqr"] for b in got[n].box])) for n in TRIO}  # type: ignore[union-attr]
+    spread = {n: float(np.mean([b["whisker_range"] for b in got[n].box])) for n in TRIO}  # type: ignore[union-attr]
+    holds = min(iqr, key=iqr.get) == "fcc" and min(spread, key=spread.get) == "fcc"  # type: ignore[arg-type]
+    measured = (
+        "mean IQR " + ", ".join(f"{n.upper()} {v:.3g}" for n, v in iqr.items())
+        + " rad; mean whisker range "
+        + ", ".join(f"{n.upper()} {v:.3g}" for n, v in spread.items()) + " rad"
+    )  # fmt: skip
+    numbers = {"mean_iqr": iqr, "mean_whisker_range": spread}
+    return Verdict(runs.condition, holds, measured, numbers)
+
+
+Predicate = Callable[[ConditionRuns], Verdict]
+
+CLAIMS: dict[int, tuple[str, str, Predicate]] = {
+    7: ("`normal`: FCC is the best of TDC, NTSM, FCC in MAV, RMS and Var on every joint",
+        "4.2", _claim_7),
+    8: ("`significant`: FCC is the best of TDC, NTSM, FCC in MAV, RMS and Var on every joint",
+        "4.3", _claim_8),
+    9: ("`normal`: FCC tracks better than NTSM (MAV, RMS and Var on every joint)", "4.2",
+        _claim_9),
+    13: ("`significant`: FCC has the best transient of the three (first-cycle peak from rest, "
+         "settling into 0.01 rad from rest and offset)", "4.3", _claim_13),
+    22: ("Fig. 14: FCC's box is the lowest and its whiskers the shortest (mean over joints)",
+         "4.4", _claim_22),
+}  # fmt: skip
+"""Claim number → (claim, section, predicate)."""
+
+
+def judge_claims(runs: Mapping[str, ConditionRuns]) -> list[ClaimVerdicts]:
+    """Every claim of :data:`CLAIMS` judged under every condition in ``runs``."""
+    order = [c for c in CONDITIONS if c in runs]
+    return [
+        ClaimVerdicts(number, claim, where, tuple(predicate(runs[c]) for c in order))
+        for number, (claim, where, predicate) in CLAIMS.items()
+    ]
+
+
+@dataclass
+class VerdictData:
+    """The verdicts and what they rest on.
+
+    Attributes:
+        claims: One :class:`ClaimVerdicts` per claim.
+        runs: Condition → its reduced runs (parameters included).
+        config_hash: The tuning result's configuration hash (``""`` without one).
+    """
+
+    claims: list[ClaimVerdicts]
+    runs: dict[str, ConditionRuns]
+    config_hash: str = ""
+
+    def to_json(self) -> dict[str, Any]:
+        """Plain dict: every claim's verdicts with their numbers, and the parameters."""
+        return {
+            "config_hash": self.config_hash,
+            "conditions": {c: CONDITION_LABELS[c] for c in self.runs},
+            "parameters": {c: r.params for c, r in self.runs.items()},
+            "claims": [
+                {"number": c.number, "claim": c.claim, "where": c.where, "change": c.change(),
+                 "verdicts": [{"condition": v.condition, "holds": v.holds,
+                               "measured": v.measured, "numbers": v.numbers}
+                              for v in c.verdicts]}
+                for c in self.claims
+            ],
+        }  # fmt: skip
+
+    def summary(self) -> list[str]:
+        """One sentence per claim whose verdict changes with tuning or sensing."""
+        return [f"Claim {c.number} changes with {c.change()}." for c in self.claims
+                if c.change() != "none"]  # fmt: skip
+
+
+def run_verdicts(
+    tuning: TuningResult,
+    *,
+    executor: Any = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> VerdictData:
+    """Run the paper's cases under the three conditions and judge every claim.
+
+    Args:
+        tuning: The tuned parameters (e.g. :func:`~fcc_pin.experiments.tuning.load_tuning`).
+        executor: A process pool (``None``: run here).
+        progress: ``progress(done, total)`` in runs.
+    """
+    runs = run_conditions(tuning, executor=executor, progress=progress)
+    return VerdictData(judge_claims(runs), runs, tuning.config_hash)
+
+
+def format_verdicts(data: VerdictData) -> str:
+    """The three-verdict table, the parameters of each condition and the summary."""
+    mark = {True: "holds", False: "fails", None: "n/a"}
+    lines = ["claim  " + " | ".join(f"{CONDITION_LABELS[c]:<32}" for c in data.runs)]
+    for c in data.claims:
+        lines.append(f"{c.number:>5}  " + " | ".join(f"{mark[v.holds]:<32}" for v in c.verdicts)
+                     + f"  changes with: {c.change()}")  # fmt: skip
+        lines += [f"         {v.condition}: {v.measured}" for v in c.verdicts]
+    lines.append("parameters:")
+    for condition, runs in data.runs.items():
+        for name, params in runs.params.items():
+            text = " ".join(f"{k}={v:.4g}" for k, v in params.items()) or "defaults"
+            lines.append(f"  {condition:<16}{name:<6}{text}")
+    lines += data.summary() or ["No verdict changes with tuning or sensing."]
+    return "\n".join(lines)
