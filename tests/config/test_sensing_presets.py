@@ -31,7 +31,8 @@ def test_the_presets_fields():
 
 
 def test_keys_after_a_preset_win_and_a_preset_replaces_earlier_keys():
-    c = load_config(None, ["sensing.delay=3", "sensing.preset=realistic", "sensing.noise.position=0"])
+    overrides = ["sensing.delay=3", "sensing.preset=realistic", "sensing.noise.position=0"]
+    c = load_config(None, overrides)
     assert c.sensing.delay == 1  # the preset replaced the earlier key
     assert c.sensing.noise.position == 0.0 and c.sensing.quantization == 524288
     back = replace(c, **{"sensing.preset": "ideal"})

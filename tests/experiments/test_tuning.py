@@ -1,0 +1,171 @@
+"""The tuning protocol: refusals, equal budgets, distinct cases, judging, the cache."""
+
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from fcc_pin import simulate
+from fcc_pin.cli import main
+from fcc_pin.errors import ConfigError
+from fcc_pin.experiments.metrics import Metrics, compute_metrics
+from fcc_pin.experiments.reproduce import default_base_config
+from fcc_pin.experiments.sweep import RunOutcome
+from fcc_pin.experiments.tuning import (
+    EVALUATION_CASES,
+    SEARCH_SPACES,
+    TUNING_CASES,
+    Case,
+    TuningProtocol,
+    candidates,
+    judge,
+    load_tuning,
+    run_tuning,
+    save_tuning,
+    tuning_config,
+)
+from fcc_pin.experiments.tuning.protocol import choose, config_hash, controller_defaults
+
+
+def test_budget_zero_is_refused_in_one_line(capsys):
+    with pytest.raises(ConfigError, match=r"tuning budget = 0: expected an integer >= 1"):
+        TuningProtocol(budget=0)
+    with pytest.raises(ConfigError):
+        candidates("fcc", 0, 0, controller_defaults("fcc"))
+    assert main(["tune", "--budget", "0"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "budget = 0" in err
+
+
+@pytest.mark.parametrize("duration", [20.0, 5.0])
+def test_a_tuning_case_equal_to_an_evaluation_case_is_refused(duration):
+    same = Case(friction=50.0, amplitude=2.0, frequency=0.25, duration=duration, seed=0)
+    with pytest.raises(ConfigError, match="equals evaluation case normal") as err:
+        TuningProtocol(cases=(TUNING_CASES[0], same))
+    assert "\n" not in str(err.value) and "tuning case 1" in str(err.value)
+
+
+def test_no_tuning_case_and_unknown_names_are_refused():
+    with pytest.raises(ConfigError, match="at least one"):
+        TuningProtocol(cases=())
+    with pytest.raises(ConfigError, match="--sensing 'noisy'"):
+        TuningProtocol(sensings=("noisy",))
+    with pytest.raises(ConfigError, match="--controllers 'ctc'"):
+        TuningProtocol(controllers=("ctc",))
+
+
+def test_the_default_tuning_cases_differ_from_the_papers():
+    tuning = {c.key() for c in TUNING_CASES}
+    paper = {c.key() for c in EVALUATION_CASES}
+    assert not tuning & paper
+    assert {c.friction for c in EVALUATION_CASES} == {0.0, 50.0, 100.0}
+    assert all(c.seed != 0 and c.amplitude != 2.0 and c.frequency != 0.25 for c in TUNING_CASES)
+    # The tuning reference is inside the effort policy: it is not rescaled.
+    config = tuning_config(default_base_config(), "ideal", TUNING_CASES[2], "fcc", {})
+    assert config.trajectory.amplitude == 0.8 and config.trajectory.frequency == 0.4
+
+
+@settings(max_examples=25, deadline=None)
+@given(budget=st.integers(1, 40), seed=st.integers(0, 2**31))
+def test_every_controller_gets_the_same_budget_inside_its_ranges(budget, seed):
+    for name, space in SEARCH_SPACES.items():
+        sets = candidates(name, budget, seed, controller_defaults(name))
+        assert len(sets) == budget
+        assert sets[0] == controller_defaults(name)
+        assert sets == candidates(name, budget, seed, controller_defaults(name))
+        for r in space:
+            draws = np.array([s[r.key] for s in sets[1:]])
+            lo, hi = (math.log(r.lo), math.log(r.hi)) if r.log else (r.lo, r.hi)
+            unit = ((np.log(draws) if r.log else draws) - lo) / (hi - lo)
+            # one draw per stratum of the Latin hypercube (values rounded to 4 digits)
+            strata = np.floor(np.clip(unit, 0, 1 - 1e-12) * (budget - 1)).astype(int)
+            assert len(set(strata.tolist())) >= max(0, budget - 1) - 2, (name, r.key)
+            assert np.all(draws >= r.lo * (1 - 1e-3)) and np.all(draws <= r.hi * (1 + 1e-3))
+
+
+def test_the_defaults_lie_inside_the_declared_ranges():
+    for name, space in SEARCH_SPACES.items():
+        d = controller_defaults(name)
+        assert all(r.lo <= d[r.key] <= r.hi for r in space), name
+
+
+def _outcome(rms, du, clipped=(0, 0)):
+    m = Metrics(MAV=list(rms), RMS=list(rms), Var=list(rms), max_u=[1.0, 1.0], mean_du=list(du),
+                window=(0.0, 1.0))  # fmt: skip
+    return RunOutcome(m, saturation=tuple(clipped))
+
+
+def test_judge_scores_the_mean_rms_under_the_chattering_and_clipping_bounds():
+    ref = [_outcome((2e-3, 1e-3), (1.0, 0.5)), _outcome((4e-3, 3e-3), (2.0, 1.0), (5, 0))]
+    ok = judge({"eta": 1.0}, [_outcome((1e-3, 1e-3), (1.5, 1.0)),
+                              _outcome((2e-3, 4e-3), (3.9, 0.2), (3, 2))], ref)  # fmt: skip
+    assert ok.feasible and ok.why == ""
+    assert ok.score == pytest.approx((1e-3 + 1e-3 + 2e-3 + 4e-3) / 4, rel=1e-15)
+    assert ok.du_ratio == pytest.approx(2.0)  # 1.0/0.5 on joint 2 of case 1
+    chatter = judge({}, [_outcome((1e-3, 1e-3), (2.1, 0.5)), ref[1]], ref)
+    assert not chatter.feasible and "chatter 2.10x" in chatter.why
+    clips = judge({}, [_outcome((1e-3, 1e-3), (1.0, 0.5), (0, 1)), ref[1]], ref)
+    assert not clips.feasible and "clips" in clips.why
+    gone = judge({}, [RunOutcome(None, diverged_at=0.5, status="diverged"), ref[1]], ref)
+    assert gone.score == math.inf and not gone.feasible and gone.why == "diverged"
+    pick = choose("fcc", "ideal", [chatter, ok, clips])
+    assert pick.params == {"eta": 1.0} and pick.feasible
+    fallback = choose("fcc", "ideal", [gone, chatter, clips])
+    assert not fallback.feasible and fallback.params == clips.params  # smallest du ratio
+
+
+TINY = tuple(Case(friction=f, amplitude=0.8, frequency=0.4, duration=0.4, seed=1) for f in (0, 80))
+
+
+def test_run_tuning_spends_the_same_budget_and_scores_what_simulate_measures(tmp_path):
+    protocol = TuningProtocol(budget=3, sensings=("ideal",), controllers=("ivf", "tdc"), cases=TINY)
+    result = run_tuning(protocol, workers=1)
+    assert protocol.n_runs() == 1 * 2 * 3 * 2
+    for name in ("ivf", "tdc"):
+        tuned = result.tuned["ideal"][name]
+        assert len(tuned.candidates) == 3
+        assert tuned.candidates[0].params == controller_defaults(name)
+        feasible = [c for c in tuned.candidates if c.feasible]
+        if feasible:
+            assert tuned.params == min(feasible, key=lambda c: c.score).params
+    # Recompute one candidate's criterion alone with simulate (batch ≡ simulate).
+    cand = result.tuned["ideal"]["ivf"].candidates[1]
+    rms = [np.mean(compute_metrics(simulate(tuning_config(default_base_config(), "ideal", case,
+                                                          "ivf", cand.params))).RMS)
+           for case in TINY]  # fmt: skip
+    assert cand.score == pytest.approx(float(np.mean(rms)), rel=1e-12)
+    # TDC's defaults are the reference: ratio 1, feasible.
+    ref = result.tuned["ideal"]["tdc"].candidates[0]
+    assert ref.du_ratio == 1.0 and ref.feasible
+    path = save_tuning(result, tmp_path / "tuned.json")
+    back = load_tuning(path)
+    assert back.tuned == result.tuned and back.config_hash == result.config_hash
+    assert back.params("ideal", "ivf") == result.params("ideal", "ivf")
+    with pytest.raises(ConfigError, match="no tuned parameters for 'fcc'"):
+        back.params("ideal", "fcc")
+
+
+def test_a_stale_or_broken_cache_is_refused(tmp_path):
+    protocol = TuningProtocol(budget=1, sensings=("ideal",), controllers=("ivf",), cases=TINY)
+    doc = {"protocol_version": 1, "config_hash": config_hash(protocol, default_base_config()),
+           "protocol": protocol.to_json(), "tuned": {}}  # fmt: skip
+    path = tmp_path / "t.json"
+    path.write_text(json.dumps(doc))
+    assert load_tuning(path).tuned == {}
+    for key, value, message in [("config_hash", "0" * 16, "config_hash"),
+                                ("protocol_version", 0, "protocol_version = 0")]:  # fmt: skip
+        path.write_text(json.dumps({**doc, key: value}))
+        with pytest.raises(ConfigError, match=message) as err:
+            load_tuning(path)
+        assert "fcc-pin tune" in str(err.value) and "\n" not in str(err.value)
+    path.write_text("{")
+    with pytest.raises(ConfigError, match="not valid JSON"):
+        load_tuning(path)
+    with pytest.raises(ConfigError, match="cannot be read"):
+        load_tuning(tmp_path / "missing.json")
+    changed = dataclasses.replace(protocol, budget=2)
+    assert config_hash(changed, default_base_config()) != doc["config_hash"]
