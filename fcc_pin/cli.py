@@ -278,7 +278,7 @@ def _cmd_verdicts(args: argparse.Namespace) -> int:
     from fcc_pin.experiments.reproduce import process_pool
     from fcc_pin.experiments.sweep import ProgressBar
     from fcc_pin.experiments.tuning import DEFAULT_PATH, load_tuning
-    from fcc_pin.experiments.tuning.verdicts import format_verdicts, run_verdicts
+    from fcc_pin.experiments.tuning.verdicts import format_verdicts, run_verdicts, save_verdicts
 
     tuning = load_tuning(args.tuned or DEFAULT_PATH)
     bar = ProgressBar()
@@ -289,10 +289,7 @@ def _cmd_verdicts(args: argparse.Namespace) -> int:
     finally:
         bar.close()
     print(format_verdicts(data))
-    if args.json:
-        with open(args.json, "w", encoding="utf-8") as fh:
-            json.dump(data.to_json(), fh, indent=1, default=float)
-        print(f"wrote {args.json}")
+    print(f"wrote {save_verdicts(data, *([args.out] if args.out else []))}")
     _progress(f"verdicts in {time.perf_counter() - started:.0f} s")
     return 0
 
@@ -428,7 +425,8 @@ def build_parser() -> argparse.ArgumentParser:
     ver = sub.add_parser("verdicts", help="three verdicts per controller-comparison claim")
     ver.add_argument("--tuned", metavar="FILE", help="tuning result (default: the package's)")
     ver.add_argument("--jobs", type=int, default=None, help="worker processes (default: cores)")
-    ver.add_argument("--json", metavar="FILE", help="also write the verdicts as JSON")
+    ver.add_argument("--out", metavar="FILE",
+                     help="where to write the verdicts (default: the package's data/verdicts.json)")
     ver.set_defaults(func=_cmd_verdicts)
 
     chk = sub.add_parser("check-model", help="closed form (eqs. 38-41) vs Pinocchio")

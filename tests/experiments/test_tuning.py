@@ -169,3 +169,9 @@ def test_a_stale_or_broken_cache_is_refused(tmp_path):
         load_tuning(tmp_path / "missing.json")
     changed = dataclasses.replace(protocol, budget=2)
     assert config_hash(changed, default_base_config()) != doc["config_hash"]
+
+
+def test_verdicts_without_a_tuning_file_is_a_one_line_error(tmp_path, capsys):
+    assert main(["verdicts", "--tuned", str(tmp_path / "none.json")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "none.json" in err and "fcc-pin tune" in err

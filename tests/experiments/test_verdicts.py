@@ -146,3 +146,19 @@ def test_the_evaluation_runs_are_reproduces_and_the_tuned_ones_differ_only_as_tu
     assert rest.initial.mode == "rest" and rest.controller.eta == 300.0
     assert ("tuned-ideal", "rest", "significant", "tdc") in configs
     assert len(configs) == 3 * (2 * 3 + 2 * 2)
+
+
+def test_verdicts_round_trip_through_json_and_refuse_another_tuning(tmp_path):
+    from fcc_pin.errors import ConfigError
+    from fcc_pin.experiments.tuning.verdicts import VerdictData, load_verdicts, save_verdicts
+
+    runs = {"paper": condition("paper", {"normal": GOOD, "significant": MIXED})}
+    data = VerdictData(judge_claims(runs), runs, "abc")
+    path = save_verdicts(data, tmp_path / "v.json")
+    back = load_verdicts(path)
+    assert [c.holds("paper") for c in back.claims] == [c.holds("paper") for c in data.claims]
+    assert back.claims[2].verdicts[0].numbers == data.claims[2].verdicts[0].numbers
+    assert back.runs["paper"].params == data.runs["paper"].params
+    other = _tuning({"ideal": {"eta": 1.0, "s_max": 1.0}})
+    with pytest.raises(ConfigError, match="config_hash = 'abc', expected 'h'"):
+        load_verdicts(path, other)

@@ -22,14 +22,18 @@ A verdict is ``None`` (not testable) when a run it needs has no metrics (diverge
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from fcc_pin.errors import ConfigError
 from fcc_pin.experiments.metrics import Metrics
+from fcc_pin.experiments.tuning.cache import DEFAULT_PATH
 from fcc_pin.experiments.tuning.evaluation import (
     CONDITION_LABELS,
     CONDITIONS,
@@ -46,9 +50,12 @@ __all__ = [
     "Verdict",
     "VerdictData",
     "best_in_all",
+    "VERDICTS_PATH",
     "format_verdicts",
     "judge_claims",
+    "load_verdicts",
     "run_verdicts",
+    "save_verdicts",
 ]
 
 INDICES: tuple[str, ...] = ("MAV", "RMS", "Var")
@@ -242,6 +249,19 @@ class VerdictData:
             ],
         }  # fmt: skip
 
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> VerdictData:
+        """Rebuild from :meth:`to_json` (the runs keep only their parameters)."""
+        claims = [
+            ClaimVerdicts(c["number"], c["claim"], c["where"], tuple(
+                Verdict(v["condition"], v["holds"], v["measured"], v["numbers"])
+                for v in c["verdicts"]))
+            for c in data["claims"]
+        ]  # fmt: skip
+        runs = {c: ConditionRuns(c, {n: dict(p) for n, p in params.items()})
+                for c, params in data["parameters"].items()}  # fmt: skip
+        return cls(claims, runs, str(data.get("config_hash", "")))
+
     def summary(self) -> list[str]:
         """One sentence per claim whose verdict changes with tuning or sensing."""
         return [f"Claim {c.number} changes with {c.change()}." for c in self.claims
@@ -263,6 +283,46 @@ def run_verdicts(
     """
     runs = run_conditions(tuning, executor=executor, progress=progress)
     return VerdictData(judge_claims(runs), runs, tuning.config_hash)
+
+
+VERDICTS_PATH = DEFAULT_PATH.with_name("verdicts.json")
+"""The verdicts shipped in the package data, next to the tuned parameters."""
+
+
+def save_verdicts(data: VerdictData, path: str | Path = VERDICTS_PATH) -> Path:
+    """Write the verdicts as JSON (directories created); returns the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(data.to_json(), indent=1, default=float) + "\n", encoding="utf-8")
+    return path
+
+
+def load_verdicts(
+    path: str | Path = VERDICTS_PATH, tuning: TuningResult | None = None
+) -> VerdictData:
+    """Read verdicts written by :func:`save_verdicts`.
+
+    Args:
+        path: The file.
+        tuning: When given, the verdicts must come from it (same configuration hash).
+
+    Raises:
+        ConfigError: For a missing or bad file, or verdicts of another tuning.
+    """
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise ConfigError(f"verdicts {str(path)!r}: cannot be read ({exc.strerror}); "
+                          "run `fcc-pin verdicts`") from None  # fmt: skip
+    except json.JSONDecodeError as exc:
+        raise ConfigError(f"verdicts {str(path)!r}: not valid JSON ({exc})") from None
+    if tuning is not None and data.get("config_hash") != tuning.config_hash:
+        raise ConfigError(
+            f"verdicts {str(path)!r}: config_hash = {data.get('config_hash')!r}, expected "
+            f"{tuning.config_hash!r} (the tuning changed); rerun `fcc-pin verdicts`"
+        )
+    return VerdictData.from_json(data)
 
 
 def format_verdicts(data: VerdictData) -> str:
