@@ -175,3 +175,15 @@ def test_verdicts_without_a_tuning_file_is_a_one_line_error(tmp_path, capsys):
     assert main(["verdicts", "--tuned", str(tmp_path / "none.json")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "none.json" in err and "fcc-pin tune" in err
+
+
+def test_the_hash_follows_the_keys_the_result_depends_on():
+    from fcc_pin.config import replace
+
+    protocol = TuningProtocol(budget=1, sensings=("ideal",), controllers=("ivf",), cases=TINY)
+    base = default_base_config()
+    h = config_hash(protocol, base)
+    assert config_hash(protocol, replace(base, **{"sim.substeps": 20})) != h
+    assert config_hash(protocol, replace(base, **{"plant.integrator": "rk4"})) != h
+    # keys the protocol sets itself do not matter
+    assert config_hash(protocol, replace(base, **{"sensing.delay": 3, "sim.seed": 9})) == h

@@ -136,15 +136,36 @@ class TuningProtocol:
         )  # fmt: skip
 
 
+HASHED_KEYS: tuple[str, ...] = (
+    "robot", "trajectory.kind", "trajectory.offset", "trajectory.phase",
+    "trajectory.limit_policy", "plant.friction.model", "plant.friction.scale",
+    "plant.integrator", "plant.engine", "plant.external_torque", "plant.disturbance.kind",
+    "plant.payload.mass", "sim.period", "sim.substeps", "initial", "metrics",
+)  # fmt: skip
+"""The base configuration's keys a tuning result depends on (the protocol sets the
+friction, reference, duration, seed, sensing and controller itself). Hashing these, not
+the whole config, keeps the cache valid when a config key with a no-op default is added."""
+
+
+def _dotted(data: Mapping[str, Any], key: str) -> Any:
+    for part in key.split("."):
+        if not isinstance(data, Mapping) or part not in data:
+            return None
+        data = data[part]
+    return data
+
+
 def config_hash(protocol: TuningProtocol, base: RunConfig) -> str:
     """SHA-256 (hex, 16 digits) of everything a tuning result depends on.
 
-    The protocol's version and fields, the base configuration and the search spaces.
+    The protocol's version and fields, the base configuration's :data:`HASHED_KEYS`
+    and the search spaces.
     """
+    base_dict = config_to_dict(base)
     doc = {
         "version": PROTOCOL_VERSION,
         "protocol": protocol.to_json(),
-        "base": config_to_dict(base),
+        "base": {key: _dotted(base_dict, key) for key in HASHED_KEYS},
         "spaces": {k: [asdict(r) for r in v] for k, v in SEARCH_SPACES.items()},
     }
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:16]
