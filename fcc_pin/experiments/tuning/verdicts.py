@@ -25,7 +25,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -233,6 +233,27 @@ class VerdictData:
     claims: list[ClaimVerdicts]
     runs: dict[str, ConditionRuns]
     config_hash: str = ""
+    tuning_notes: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)
+    stored_runs: list[dict[str, Any]] = field(default_factory=list)
+
+    def run_table(self) -> list[dict[str, Any]]:
+        """One row per evaluation run (empty for verdicts read from JSON).
+
+        Each row: condition, start, scenario, controller, status, RMS (rad) and
+        mean|Δu| (N·m/sample) per joint, clipped samples over the whole run.
+        """
+        rows = []
+        for condition, runs in self.runs.items():
+            for (start, scenario, name), e in runs.runs.items():
+                m = e.outcome.metrics
+                rows.append({
+                    "condition": condition, "start": start, "scenario": scenario,
+                    "controller": name, "status": e.outcome.status,
+                    "RMS": None if m is None else list(m.RMS),
+                    "mean_du": None if m is None else list(m.mean_du),
+                    "clipped": int(sum(e.outcome.saturation)),
+                })  # fmt: skip
+        return rows
 
     def to_json(self) -> dict[str, Any]:
         """Plain dict: every claim's verdicts with their numbers, and the parameters."""
@@ -240,6 +261,8 @@ class VerdictData:
             "config_hash": self.config_hash,
             "conditions": {c: CONDITION_LABELS[c] for c in self.runs},
             "parameters": {c: r.params for c, r in self.runs.items()},
+            "tuning_notes": self.tuning_notes,
+            "runs": self.run_table() or self.stored_runs,
             "claims": [
                 {"number": c.number, "claim": c.claim, "where": c.where, "change": c.change(),
                  "verdicts": [{"condition": v.condition, "holds": v.holds,
@@ -260,7 +283,10 @@ class VerdictData:
         ]  # fmt: skip
         runs = {c: ConditionRuns(c, {n: dict(p) for n, p in params.items()})
                 for c, params in data["parameters"].items()}  # fmt: skip
-        return cls(claims, runs, str(data.get("config_hash", "")))
+        out = cls(claims, runs, str(data.get("config_hash", "")),
+                  dict(data.get("tuning_notes", {})))  # fmt: skip
+        out.stored_runs = list(data.get("runs", []))
+        return out
 
     def summary(self) -> list[str]:
         """One sentence per claim whose verdict changes with tuning or sensing."""
@@ -282,7 +308,17 @@ def run_verdicts(
         progress: ``progress(done, total)`` in runs.
     """
     runs = run_conditions(tuning, executor=executor, progress=progress)
-    return VerdictData(judge_claims(runs), runs, tuning.config_hash)
+    notes = {
+        f"tuned-{sensing}": {
+            name: {"feasible": t.feasible,
+                   "feasible_candidates": sum(c.feasible for c in t.candidates),
+                   "candidates": len(t.candidates), "tuning_score": t.chosen.score,
+                   "tuning_du_ratio": t.chosen.du_ratio, "why": t.chosen.why}
+            for name, t in by.items()
+        }
+        for sensing, by in tuning.tuned.items()
+    }  # fmt: skip
+    return VerdictData(judge_claims(runs), runs, tuning.config_hash, notes)
 
 
 VERDICTS_PATH = DEFAULT_PATH.with_name("verdicts.json")
@@ -333,10 +369,14 @@ def format_verdicts(data: VerdictData) -> str:
         lines.append(f"{c.number:>5}  " + " | ".join(f"{mark[v.holds]:<32}" for v in c.verdicts)
                      + f"  changes with: {c.change()}")  # fmt: skip
         lines += [f"         {v.condition}: {v.measured}" for v in c.verdicts]
-    lines.append("parameters:")
+    lines.append("parameters (tuned ones: feasible candidates of the budget on the tuning cases):")
     for condition, runs in data.runs.items():
         for name, params in runs.params.items():
             text = " ".join(f"{k}={v:.4g}" for k, v in params.items()) or "defaults"
+            note = data.tuning_notes.get(condition, {}).get(name)
+            if note:
+                text += f"  [{note['feasible_candidates']}/{note['candidates']} feasible"
+                text += "]" if note["feasible"] else f"; none: closest, {note['why']}]"
             lines.append(f"  {condition:<16}{name:<6}{text}")
     lines += data.summary() or ["No verdict changes with tuning or sensing."]
     return "\n".join(lines)
