@@ -162,3 +162,46 @@ def test_verdicts_round_trip_through_json_and_refuse_another_tuning(tmp_path):
     other = _tuning({"ideal": {"eta": 1.0, "s_max": 1.0}})
     with pytest.raises(ConfigError, match="config_hash = 'abc', expected 'h'"):
         load_verdicts(path, other)
+
+
+def test_the_shipped_tuning_and_verdicts_are_current_and_recompute():
+    from fcc_pin.experiments.tuning import load_tuning
+    from fcc_pin.experiments.tuning.verdicts import load_verdicts
+
+    tuning = load_tuning()  # refuses a stale file (protocol version, config hash)
+    p = tuning.protocol
+    assert p.budget >= 1 and set(p.sensings) == {"ideal", "realistic"}
+    for by in tuning.tuned.values():
+        assert set(by) == set(p.controllers)
+        for t in by.values():
+            assert len(t.candidates) == p.budget  # the same budget for everyone
+            feasible = [c for c in t.candidates if c.feasible]
+            assert t.feasible == bool(feasible)
+            if feasible:  # the chosen one is the feasible minimum of the criterion
+                assert t.chosen.score == min(c.score for c in feasible)
+                assert t.chosen.du_ratio <= p.chatter_factor
+    data = load_verdicts(tuning=tuning)
+    runs = {(r["condition"], r["start"], r["scenario"], r["controller"]): r
+            for r in data.stored_runs}  # fmt: skip
+    for claim in data.claims:
+        for v in claim.verdicts:
+            assert data.runs[v.condition].params == {
+                n: ({} if v.condition == "paper" or n not in p.controllers
+                    else tuning.params(v.condition.split("-")[1], n))
+                for n in data.runs[v.condition].params
+            }  # fmt: skip
+            if claim.number in (7, 8):  # FCC best of the three on every index and joint
+                scenario = "normal" if claim.number == 7 else "significant"
+                values = v.numbers
+                best = all(np.all(np.array(values["fcc"][i]) <= np.min(
+                    [values[n][i] for n in TRIO], axis=0)) for i in ("MAV", "RMS", "Var"))
+                assert v.holds == best
+                for n in TRIO:
+                    assert values[n]["RMS"] == runs[(v.condition, "reference", scenario, n)]["RMS"]
+            if claim.number == 9:
+                fcc = runs[(v.condition, "reference", "normal", "fcc")]["RMS"]
+                ntsm = runs[(v.condition, "reference", "normal", "ntsm")]["RMS"]
+                ratio = v.numbers["fcc_over_ntsm"]["RMS"]
+                assert ratio == pytest.approx([a / b for a, b in zip(fcc, ntsm, strict=True)])
+                ratios = [r for rs in v.numbers["fcc_over_ntsm"].values() for r in rs]
+                assert v.holds == all(r < 1 for r in ratios)
