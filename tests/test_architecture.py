@@ -2,8 +2,8 @@
 
 Each module's ``fcc_pin`` imports — at the top or inside functions — are read with
 :mod:`ast` and checked against the stage rules: model → plant → loop ← controllers →
-experiments → report / viz, with the shared ``errors``, ``vectors`` and ``config`` below
-everything and the CLI and ``fcc_pin/__init__`` on top.
+experiments → report / viz, with the shared ``errors``, ``vectors``, ``presets`` and ``config``
+below everything and the CLI and ``fcc_pin/__init__`` on top.
 """
 
 import ast
@@ -21,11 +21,12 @@ ALLOWED: dict[str, set[str]] = {
     "config": SHARED | {"config", "controllers", "presets"},
     "model": SHARED | {"model"},
     "plant": SHARED | {"model", "plant"},
-    "loop": SHARED | {"config", "model", "plant", "controllers", "loop"},
-    "experiments": SHARED | {"config", "model", "plant", "controllers", "loop", "experiments"},
+    "loop": SHARED | {"config", "presets", "model", "plant", "controllers", "loop"},
+    "experiments": SHARED
+    | {"config", "presets", "model", "plant", "controllers", "loop", "experiments"},
     "report": SHARED
-    | {"config", "model", "plant", "controllers", "loop", "experiments", "report"},
-    "viz": SHARED | {"config", "model", "loop", "viz"},
+    | {"config", "presets", "model", "plant", "controllers", "loop", "experiments", "report"},
+    "viz": SHARED | {"config", "presets", "model", "loop", "viz"},
 }
 TOP = {"cli", "__init__", "__main__"}
 
