@@ -40,6 +40,7 @@ from fcc_pin.config_values import (
 )
 from fcc_pin.controllers import CONTROLLERS, ControllerConfig
 from fcc_pin.errors import ConfigError
+from fcc_pin.presets import expand_sensing_preset
 from fcc_pin.vectors import Vector, ge0, gt0
 
 if sys.version_info >= (3, 11):
@@ -291,7 +292,8 @@ class SensingConfig:
 
     The chain is: encoder quantisation → position noise → velocity (sensor + noise,
     or backward difference of the measured positions) → acceleration for TDE →
-    measurement delay → optional first-order filter on the acceleration.
+    measurement delay → optional first-order filter on the acceleration. The key
+    ``preset`` (``"ideal"``, ``"realistic"``) sets them all at once: :mod:`fcc_pin.presets`.
 
     Attributes:
         acceleration: Source of the TDE acceleration q̈_{k−1}: ``"ideal"`` (default: the
@@ -329,6 +331,11 @@ class SensingConfig:
             and self.delay == 0
             and self.acceleration_filter == 0.0
         )
+
+    @staticmethod
+    def expand_preset(data: Mapping[str, Any], prefix: str) -> dict[str, Any]:
+        """The section's keys with ``preset`` replaced by the preset's (keys given win)."""
+        return expand_sensing_preset(data, prefix or "sensing")
 
 
 @dataclass(frozen=True)
@@ -424,6 +431,7 @@ def apply_overrides(data: Mapping[str, Any], overrides: Sequence[str]) -> dict[s
 
     Setting ``controller.name`` to another controller drops the previous controller's
     keys that only it knows, so ``--set controller.name=tdc`` works on any base config.
+    Setting ``sensing.preset`` replaces every sensing key (:mod:`fcc_pin.presets`).
     """
     result = json.loads(json.dumps(data))
     for text in overrides:
@@ -455,6 +463,8 @@ def _merge(node: dict[str, Any], parts: list[str], value: Any, where: str) -> No
         if not isinstance(child, dict):
             raise ConfigError(f"{where}: {'.'.join(parts[: i + 1])} is a value, not a table")
         node = child
+    if parts == ["sensing", "preset"]:  # a preset sets every sensing key
+        node.clear()
     if parts == ["controller", "name"] and node.get("name", value) != value:
         new = CONTROLLERS.get(value) if isinstance(value, str) else None
         known = {f.name for f in dataclasses.fields(new.config)} if new else set()
@@ -559,6 +569,8 @@ def _replace_path(node: Any, path: list[str], value: Any, prefix: str) -> Any:
     """``node`` (the section at dotted ``prefix``) with ``path`` set to ``value``."""
     cls, head, rest = type(node), path[0], path[1:]
     fields = fields_of(cls)
+    if head == "preset" and not rest and hasattr(cls, "expand_preset"):  # the whole section
+        return build(cls, {"preset": value}, prefix)
     if head not in fields:
         raise unknown_key(head, cls, prefix)
     dotted = f"{prefix}.{head}" if prefix else head

@@ -176,6 +176,8 @@ def build(cls: type, data: Any, prefix: str) -> Any:
         raise ConfigError(f"{where} = {describe(data)}: expected a table of keys")
     if is_controller(cls):
         cls = _controller_class(data, prefix)
+    if "preset" in data and hasattr(cls, "expand_preset"):  # a named setup of the section
+        data = cls.expand_preset(data, prefix)
     hints = field_types(cls)
     names = {f.name for f in dataclasses.fields(cls)}
     for key in data:
