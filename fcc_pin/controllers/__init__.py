@@ -45,6 +45,7 @@ CONTROLLERS: dict[str, ControllerSpec] = {
         CTCConfig, CTC, "computed torque on a rigid-body model copy (no friction)", model_based=True
     ),
 }
+"""The registry: ``controller.name`` → its config class, controller class and description."""
 
 
 def make_controller(

@@ -6,15 +6,15 @@ a small set of simulations around the base configuration and returns a table (a 
 of dict rows), computed findings (sentences produced from the numbers only) and
 boolean checks, and can draw one figure:
 
-``eta``           FCC's variance improvement over TDC vs η on a log grid from 0 to
-                  beyond the onset of instability, for a few membership spans s_max
-                  (:mod:`~fcc_pin.experiments.studies.eta`)
-``integrator``    semi-implicit Euler / RK4 / sticking (set-valued Coulomb friction)
-``convergence``   Var against the sub-steps per period for each integrator, against
-                  the converged value (sticking at 100 sub-steps)
-                  (:mod:`~fcc_pin.experiments.studies.convergence`)
-``acceleration``  TDE acceleration from the plant (ideal) or from finite differences
-``initial``       start on the reference or at rest
+- ``eta``: FCC's variance improvement over TDC vs η on a log grid from 0 to beyond the
+  onset of instability, for a few membership spans s_max
+  (:mod:`~fcc_pin.experiments.studies.eta`);
+- ``integrator``: semi-implicit Euler / RK4 / sticking (set-valued Coulomb friction);
+- ``convergence``: Var against the sub-steps per period for each integrator, against the
+  converged value (sticking at 100 sub-steps)
+  (:mod:`~fcc_pin.experiments.studies.convergence`);
+- ``acceleration``: TDE acceleration from the plant (ideal) or from finite differences;
+- ``initial``: start on the reference or at rest.
 
 (``integrator``, ``acceleration`` and ``initial``:
 :mod:`~fcc_pin.experiments.studies.variants`.)
