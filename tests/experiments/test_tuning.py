@@ -14,7 +14,6 @@ from fcc_pin.cli import main
 from fcc_pin.errors import ConfigError
 from fcc_pin.experiments.metrics import Metrics, compute_metrics
 from fcc_pin.experiments.paper import default_base_config
-from fcc_pin.runs import RunOutcome
 from fcc_pin.experiments.tuning import (
     EVALUATION_CASES,
     SEARCH_SPACES,
@@ -29,6 +28,7 @@ from fcc_pin.experiments.tuning import (
     tuning_config,
 )
 from fcc_pin.experiments.tuning.protocol import choose, config_hash, controller_defaults
+from fcc_pin.runs import RunOutcome
 
 
 def test_budget_zero_is_refused_in_one_line(capsys):

@@ -7,7 +7,6 @@ import pytest
 
 from fcc_pin.experiments.metrics import Metrics
 from fcc_pin.experiments.paper import default_base_config, scenario_config
-from fcc_pin.runs import RunOutcome
 from fcc_pin.experiments.transient import TransientMetrics
 from fcc_pin.experiments.tuning import Case, TuningProtocol, TuningResult
 from fcc_pin.experiments.tuning.evaluation import (
@@ -18,6 +17,7 @@ from fcc_pin.experiments.tuning.evaluation import (
 )
 from fcc_pin.experiments.tuning.protocol import Candidate, TunedController
 from fcc_pin.experiments.tuning.verdicts import CLAIMS, best_in_all, judge_claims
+from fcc_pin.runs import RunOutcome
 
 TRIO = ("tdc", "ntsm", "fcc")
 
