@@ -189,7 +189,7 @@ def _log_inputs(args: argparse.Namespace) -> tuple[object, object, object]:
     config = load_config(args.config, args.set)
     window = check_window(args.window)
     if args.out:
-        from fcc_pin.report.stability_figures import check_output
+        from fcc_pin.experiments.output import check_output
 
         check_output(args.out, args.force)
     robot = load_robot_from_config(config.robot)

@@ -4,6 +4,10 @@
 one output directory atomically (into a staging sibling that replaces ``out`` only when
 everything succeeded; a sweep's directory is resumable instead) and return what they
 computed; the command line only parses its arguments, calls one of these and prints.
+The analysis comes before the report here too: a sweep's figure draws the
+:class:`~fcc_pin.experiments.sweep.aggregate.SweepFindings` computed from its runs, and
+:func:`write_stability_output` writes the stability command's JSON and table itself,
+the report adding only the (η, L) figure.
 
 Example::
 
@@ -21,7 +25,7 @@ import os
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from fcc_pin.config import RunConfig
 from fcc_pin.experiments.output import staged_output
@@ -36,7 +40,10 @@ from fcc_pin.experiments.reproduce import (
 from fcc_pin.experiments.robustness import Robustness
 from fcc_pin.runs import Job, Session
 
-__all__ = ["reproduce", "robustness", "stability", "sweep"]
+if TYPE_CHECKING:
+    from fcc_pin.experiments.stability.boundaries import StabilityReport
+
+__all__ = ["reproduce", "robustness", "stability", "sweep", "write_stability_output"]
 
 Progress = Callable[[str], None]
 """Called with one-line progress messages."""
@@ -221,13 +228,14 @@ def sweep(
             scheduler that does not answer.
     """
     from fcc_pin.experiments.sweep import check_metric, run_sweep
+    from fcc_pin.experiments.sweep.aggregate import sweep_findings
     from fcc_pin.report.sweep_figures import write_sweep_figures
 
     check_metric(metric)
     run = run_sweep(spec, config, out, force=force, workers=workers, client=client,
                     scheduler=scheduler, batch_size=batch_size, progress=progress,
                     on_start=on_start)  # fmt: skip
-    return run, write_sweep_figures(run, Path(out) / "figures", metric=metric)
+    return run, write_sweep_figures(sweep_findings(run, metric), Path(out) / "figures")
 
 
 def stability(
@@ -256,10 +264,41 @@ def stability(
         OutputExistsError: When ``out`` is not empty and ``force`` is off (checked
             before any run).
     """
+    from fcc_pin.experiments.output import check_output
     from fcc_pin.experiments.stability import run_stability
-    from fcc_pin.report.stability_figures import check_output, write_stability_output
 
     if out:
         check_output(out, force)  # refuse before minutes of runs, not after
     report = run_stability(config, settings, region=bool(out), progress=progress)
     return report, (write_stability_output(report, out, force) if out else [])
+
+
+def write_stability_output(
+    report: StabilityReport, directory: str | os.PathLike[str], force: bool = False
+) -> list[Path]:
+    """Write ``stability.json``, ``table.txt`` and the region figure atomically.
+
+    Everything goes into a staging directory next to ``directory``, which replaces it
+    only when complete; on any error nothing is left half-written.
+
+    Args:
+        report: The boundaries (and, when run, the (η, L) region) to write.
+        directory: Destination directory.
+        force: Replace an existing non-empty ``directory``.
+
+    Returns:
+        The written paths (inside ``directory``).
+
+    Raises:
+        OutputExistsError: When ``directory`` is not empty and ``force`` is off.
+    """
+    from fcc_pin.experiments.stability.table import format_table
+    from fcc_pin.report.stability_figures import write_region_figure
+
+    names = ["stability.json", "table.txt"]
+    with staged_output(directory, force) as staging:
+        (staging / "stability.json").write_text(json.dumps(report.to_json(), indent=2) + "\n")
+        (staging / "table.txt").write_text(format_table(report) + "\n")
+        if report.region is not None:
+            names.append(write_region_figure(report.region, staging).name)
+    return [Path(directory) / name for name in names]

@@ -3,11 +3,11 @@
 Each module's ``fcc_pin`` imports — at the top or inside functions — are read with
 :mod:`ast` and checked against the stage rules: model → plant → loop ← controllers →
 runs → experiments → report / viz → pipeline, with the shared ``errors``, ``vectors``,
-``text``, ``presets`` and ``config`` (over its ``config_values``) below everything and the
-CLI and ``fcc_pin/__init__`` on top. Only the run layer (``fcc_pin/runs/``) creates process
-pools or Dask clients. Inside the package no module imports itself back through others (no
-import cycle), and the report sees the experiments only through the analysis stage's
-findings.
+``text``, ``presets``, ``atomic`` and ``config`` (over its ``config_values``) below
+everything and the CLI and ``fcc_pin/__init__`` on top. Only the run layer
+(``fcc_pin/runs/``) creates process pools or Dask clients. Inside the package no module
+imports itself back through others (no import cycle), and the report sees the
+experiments only through the analysis stage's findings.
 """
 
 import ast
@@ -16,9 +16,10 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "fcc_pin"
-SHARED = {"errors", "vectors", "text", "version", "presets"}
+SHARED = {"errors", "vectors", "text", "version", "presets", "atomic"}
 ALLOWED: dict[str, set[str]] = {
     "errors": set(),
+    "atomic": set(),
     "vectors": {"errors"},
     "text": set(),
     "version": set(),
@@ -218,11 +219,6 @@ def test_no_import_cycle_anywhere_in_the_package():
 FINDINGS = "fcc_pin.experiments.analysis.findings"
 """The report's one window on the experiments: the findings' types."""
 
-OTHER_COMMANDS = {"fcc_pin.report.sweep_figures", "fcc_pin.report.stability_figures"}
-"""Figures of ``fcc-pin sweep`` and ``fcc-pin stability``, which still read their commands'
-typed results and table helpers directly (no findings for them yet)."""
-
-
 def _experiments_imports(name: str) -> set[str]:
     """Every ``fcc_pin.experiments`` module ``name`` imports, ``TYPE_CHECKING`` included."""
     tree = ast.parse(ALL_MODULES[name].read_text(encoding="utf-8"))
@@ -241,11 +237,11 @@ def _experiments_imports(name: str) -> set[str]:
 def test_the_report_imports_from_the_experiments_only_the_findings():
     report = sorted(n for n in ALL_MODULES if n.startswith("fcc_pin.report"))
     assert len(report) > 15
-    leaks = {n: sorted(_experiments_imports(n) - {FINDINGS})
-             for n in report if n not in OTHER_COMMANDS}  # fmt: skip
+    leaks = {n: sorted(_experiments_imports(n) - {FINDINGS}) for n in report}
     assert {n: v for n, v in leaks.items() if v} == {}
-    # the reproduction's report path does use it: the rule is not met by importing nothing
-    assert _experiments_imports("fcc_pin.report.markdown") == {FINDINGS}
+    # the report paths do use it: the rule is not met by importing nothing
+    for name in ("markdown", "sweep_figures", "stability_figures"):
+        assert _experiments_imports(f"fcc_pin.report.{name}") == {FINDINGS}, name
 
 
 def test_findings_are_frozen_dataclasses():
@@ -259,6 +255,15 @@ def test_findings_are_frozen_dataclasses():
     for cls in types:
         assert dataclasses.is_dataclass(cls), cls
         assert cls.__dataclass_params__.frozen, cls
+
+
+def test_the_sweep_and_stability_figures_draw_frozen_values():
+    import dataclasses
+
+    from fcc_pin.experiments.analysis import findings
+
+    for cls in (findings.SweepFindings, findings.Region):
+        assert dataclasses.is_dataclass(cls) and cls.__dataclass_params__.frozen, cls
 
 
 def test_no_module_level_cache_in_the_report():

@@ -15,7 +15,24 @@ from pathlib import Path
 
 from fcc_pin.errors import OutputExistsError
 
-__all__ = ["commit_output", "prepare_output", "staged_output"]
+__all__ = ["check_output", "commit_output", "prepare_output", "staged_output"]
+
+
+def check_output(directory: str | os.PathLike[str], force: bool) -> None:
+    """Refuse a non-empty ``directory`` without ``force`` (call it before any run starts).
+
+    Raises:
+        OutputExistsError: When ``directory`` exists, is not an empty directory and
+            ``force`` is off.
+    """
+    target = Path(directory)
+    if force or not target.exists():
+        return
+    if not target.is_dir() or any(target.iterdir()):
+        raise OutputExistsError(
+            f"--out {str(target)!r}: already exists and is not empty; "
+            "choose another directory or pass --force to replace it"
+        )
 
 
 def prepare_output(directory: str | os.PathLike[str], force: bool) -> tuple[Path, Path]:
@@ -27,12 +44,8 @@ def prepare_output(directory: str | os.PathLike[str], force: bool) -> tuple[Path
     Raises:
         OutputExistsError: When ``directory`` exists and is not empty and ``force`` is off.
     """
+    check_output(directory, force)
     target = Path(directory)
-    if target.exists() and (not target.is_dir() or any(target.iterdir())) and not force:
-        raise OutputExistsError(
-            f"--out {str(target)!r}: already exists and is not empty; "
-            "choose another directory or pass --force to replace it"
-        )
     target.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.partial-", dir=target.parent))
     return target, staging

@@ -1,22 +1,26 @@
 """The figure of ``fcc-pin stability``: FCC's stable region in the (η, L) plane.
 
-:func:`region_figure` draws the coarse grid of runs (stable ○, unstable × coloured by
-the criterion's reason), the bisected boundary η_max(L), FCC's bisected L_max at the
-nominal η, TDC's L_max (the η → 0 limit) and the nominal point;
-:func:`write_stability_output` writes the figure, the JSON and the table into a
-directory atomically (a staging directory renamed when complete).
+:func:`region_figure` draws a :class:`~fcc_pin.experiments.analysis.findings.Region`
+(computed by the stability analysis): the coarse grid of runs (stable ○, unstable ×
+coloured by the criterion's reason), the bisected boundary η_max(L), FCC's bisected
+L_max at the nominal η, TDC's L_max (the η → 0 limit) and the nominal point;
+:func:`write_region_figure` saves it into a directory. The command's output directory
+(its staging, the JSON and the table) is written by :func:`fcc_pin.pipeline.stability`.
 """
 
 from __future__ import annotations
 
-import json
-import os
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-__all__ = ["check_output", "region_figure", "write_stability_output"]
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from fcc_pin.experiments.analysis.findings import Region
+
+__all__ = ["FIGURE_NAME", "region_figure", "write_region_figure"]
 
 REASON_COLORS = {"chatters": "#ff7f0e", "saturates": "#d62728", "diverged": "#7f0000"}
 """Marker colour per unstable reason."""
@@ -25,11 +29,11 @@ FIGURE_NAME = "stability_eta_L.png"
 """File name of the region figure."""
 
 
-def region_figure(region: Any) -> Any:
-    """The (η, L) region figure (:class:`matplotlib.figure.Figure`).
+def region_figure(region: Region) -> Figure:
+    """The (η, L) region figure: η in 1/s², the control period L in ms.
 
     Args:
-        region: A :class:`~fcc_pin.experiments.stability.region.Region`.
+        region: The coarse grid, its boundary and the L_max of TDC and FCC (s).
     """
     from matplotlib.ticker import LogLocator, NullFormatter, ScalarFormatter
 
@@ -77,53 +81,12 @@ def region_figure(region: Any) -> Any:
     return fig
 
 
-def check_output(directory: str | os.PathLike[str], force: bool) -> None:
-    """Refuse a non-empty ``directory`` without ``force`` (before any run is started).
-
-    Raises:
-        OutputExistsError: When ``directory`` exists, is not an empty directory and
-            ``force`` is off.
-    """
-    from fcc_pin.errors import OutputExistsError
-
-    target = Path(directory)
-    if force or not target.exists():
-        return
-    if not target.is_dir() or any(target.iterdir()):
-        raise OutputExistsError(
-            f"--out {str(target)!r}: already exists and is not empty; "
-            "choose another directory or pass --force to replace it"
-        )
-
-
-def write_stability_output(
-    report: Any, directory: str | os.PathLike[str], force: bool = False
-) -> list[Path]:
-    """Write ``stability.json``, ``table.txt`` and the region figure atomically.
-
-    Everything goes into a staging directory next to ``directory``, which replaces it
-    only when complete; on any error nothing is left half-written.
-
-    Args:
-        report: A :class:`~fcc_pin.experiments.stability.boundaries.StabilityReport`.
-        directory: Destination directory.
-        force: Replace an existing non-empty ``directory``.
+def write_region_figure(region: Region, directory: Path) -> Path:
+    """Save the region figure as :data:`FIGURE_NAME` in ``directory``.
 
     Returns:
-        The written paths (inside ``directory``).
-
-    Raises:
-        OutputExistsError: When ``directory`` is not empty and ``force`` is off.
+        The path written.
     """
-    from fcc_pin.experiments.output import staged_output
-    from fcc_pin.experiments.stability.table import format_table
     from fcc_pin.report.plotting import save_figure
 
-    names = ["stability.json", "table.txt"]
-    with staged_output(directory, force) as staging:
-        (staging / "stability.json").write_text(json.dumps(report.to_json(), indent=2) + "\n")
-        (staging / "table.txt").write_text(format_table(report) + "\n")
-        if report.region is not None:
-            save_figure(region_figure(report.region), staging / FIGURE_NAME)
-            names.append(FIGURE_NAME)
-    return [Path(directory) / name for name in names]
+    return save_figure(region_figure(region), directory / FIGURE_NAME)

@@ -10,6 +10,9 @@ This module is the report's one window on the experiments: besides the finding t
 names the typed results a :class:`Findings` carries (:class:`Reproduction`,
 :class:`Transients`, :class:`Studies`, …, for the figures' time series and the tables'
 per-run metrics) and the published numbers and fixed definitions rendered next to ours.
+The figures of the other commands find their inputs here too: the stability analysis's
+:class:`StabilityReport` and its (η, L) :class:`Region`, and a sweep's
+:class:`SweepFindings` (its points with the seeds aggregated).
 """
 
 from __future__ import annotations
@@ -24,10 +27,13 @@ from fcc_pin.experiments.metrics import Metrics
 from fcc_pin.experiments.paper import PAPER, SCENARIOS, VARIANTS
 from fcc_pin.experiments.reproduce import Reproduction
 from fcc_pin.experiments.robustness import Robustness
+from fcc_pin.experiments.stability.boundaries import StabilityReport
+from fcc_pin.experiments.stability.region import Region
 from fcc_pin.experiments.studies import Studies
 from fcc_pin.experiments.studies.common import N_JOINTS, PAPER_IMPROVEMENT, SCENARIO_LEVELS
 from fcc_pin.experiments.studies.study import Study
 from fcc_pin.experiments.substep_check import SubstepCheck
+from fcc_pin.experiments.sweep.aggregate import SweepFindings
 from fcc_pin.experiments.tde_error import TdeError
 from fcc_pin.experiments.transient import (
     BAND_RAD,
@@ -70,6 +76,10 @@ __all__ = [
     "Transients",
     "VarArgument",
     "VarReading",
+    # the typed results of fcc-pin stability and fcc-pin sweep that their figures draw
+    "Region",
+    "StabilityReport",
+    "SweepFindings",
 ]
 
 PAPER_TRIO: tuple[str, ...] = ("tdc", "ntsm", "fcc")

@@ -15,11 +15,11 @@ import csv
 import io
 import json
 import os
-import tempfile
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from fcc_pin.atomic import atomic_write
 from fcc_pin.config import RunConfig, config_to_dict
 from fcc_pin.errors import ConfigError
 from fcc_pin.experiments.sweep.spec import Point, SweepSpec
@@ -30,7 +30,6 @@ from fcc_pin.version import __version__
 __all__ = [
     "FORMAT",
     "SweepStore",
-    "atomic_write",
     "describe_difference",
     "first_difference",
     "sweep_header",
@@ -41,29 +40,6 @@ FORMAT = 1
 
 SWEEP_JSON, RESULTS, CSV = "sweep.json", "results.jsonl", "sweep.csv"
 OURS = (SWEEP_JSON, RESULTS, CSV, "figures")
-
-
-def _file_mode() -> int:
-    """The mode a new file gets under the current umask (``mkstemp`` would give 0600)."""
-    mask = os.umask(0)
-    os.umask(mask)
-    return 0o666 & ~mask
-
-
-def atomic_write(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same directory."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        os.chmod(tmp, _file_mode())
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def sweep_header(spec: SweepSpec, base: RunConfig, points: Sequence[Point]) -> dict[str, Any]:

@@ -28,7 +28,7 @@ from fcc_pin.experiments.stability.simulated import Evaluator, Point
 from fcc_pin.loop.sensing import Sensor
 from fcc_pin.loop.simulation import resolve
 from fcc_pin.model.mbar import eq12_eigenvalues, mbar_bounds
-from fcc_pin.report.stability_figures import write_stability_output
+from fcc_pin.pipeline import write_stability_output
 
 KD, KP = 80.0, 700.0  # the paper's k1 = 10, k2 = 70
 

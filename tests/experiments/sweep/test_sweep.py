@@ -17,9 +17,10 @@ from fcc_pin.cli import main
 from fcc_pin.config import replace
 from fcc_pin.errors import ConfigError, SimulationDivergedError
 from fcc_pin.experiments.sweep import ProgressBar, build_spec, expand, run_sweep
+from fcc_pin.experiments.sweep.aggregate import sweep_findings
 from fcc_pin.experiments.sweep.sampling import SampleRange, draw_columns, latin_hypercube
 from fcc_pin.experiments.sweep.spec import parse_grid, split_values
-from fcc_pin.report.sweep_figures import aggregate, sweep_figure, write_sweep_figures
+from fcc_pin.report.sweep_figures import sweep_figure, write_sweep_figures
 from fcc_pin.runs import RunOutcome
 
 # A 2-D sweep: η × Coulomb level; η = 1e9 runs away within milliseconds (|q̇| > 10 rad/s).
@@ -325,7 +326,7 @@ def test_heat_map_shows_the_mean_rms_and_masks_the_diverged_cells(tmp_path):
     base = load_config(None, BASE)
     spec = build_spec(base, grid=["controller.eta=100,1e9", "plant.friction.fc=0,50"])
     run = run_sweep(spec, base, tmp_path / "s", workers=1)
-    figure = sweep_figure(run, "RMS")
+    figure = sweep_figure(sweep_findings(run, "RMS"))
     image = figure.axes[0].images[0].get_array()
     expected = [float(np.mean(run.outcomes[i].metrics.RMS)) for i in (0, 1)]
     assert image[0].tolist() == expected and image.mask[1].tolist() == [True, True]
@@ -342,17 +343,17 @@ def test_seeds_are_averaged_and_a_point_is_unstable_if_any_seed_is(tmp_path):
     assert [p.values["sim.seed"] for p in run.points] == [0, 1, 0, 1]
     rms = [run.outcomes[i].metrics.RMS[0] for i in range(4)]
     assert rms[0] != rms[1]  # the seed draws the noise
-    data = aggregate(run, "RMS_j1")
-    assert data.values == [(100,), (2000,)] and data.seeds == 2
+    data = sweep_findings(run, "RMS_j1")
+    assert data.values == ((100,), (2000,)) and data.seeds == 2
     assert data.metric.tolist() == [np.mean(rms[:2]), np.mean(rms[2:])]
     assert data.unstable.tolist() == [False, False]
     run.outcomes[1] = RunOutcome(None, diverged_at=0.1, message="diverged")  # one seed only
-    data = aggregate(run, "RMS_j1")
+    data = sweep_findings(run, "RMS_j1")
     assert data.unstable.tolist() == [True, False] and data.metric[0] == rms[0]
-    lines = sweep_figure(run, "RMS").axes[0]
+    lines = sweep_figure(sweep_findings(run, "RMS")).axes[0]
     assert len(lines.get_lines()) == 2  # one per joint
     assert lines.collections[0].get_offsets()[:, 0].tolist() == [100.0]
-    paths = write_sweep_figures(run, tmp_path / "figures", "RMS")
+    paths = write_sweep_figures(sweep_findings(run, "RMS"), tmp_path / "figures")
     assert [p.name for p in paths] == ["sweep_RMS.png"] and paths[0].stat().st_size > 0
 
 
@@ -365,7 +366,7 @@ def test_samples_are_drawn_as_a_scatter_of_the_first_two_keys(tmp_path):
         sample_seed=5,
     )
     run = run_sweep(spec, base, tmp_path / "s", workers=1)
-    axes = sweep_figure(run, "MAV_max").axes
+    axes = sweep_figure(sweep_findings(run, "MAV_max")).axes
     dots = axes[0].collections[0]
     expected = [[p.values["controller.eta"], p.values["plant.friction.fc"]] for p in run.points]
     assert dots.get_offsets().tolist() == expected
@@ -383,4 +384,4 @@ def test_a_point_held_only_by_saturation_is_marked_unstable(tmp_path):
     calm, wild = run.outcomes[0], run.outcomes[1]
     assert calm.status == wild.status == "ok"
     assert sum(calm.window_saturation) == 0 and sum(wild.window_saturation) > 0
-    assert aggregate(run, "RMS").unstable.tolist() == [False, True]
+    assert sweep_findings(run, "RMS").unstable.tolist() == [False, True]
