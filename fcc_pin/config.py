@@ -69,6 +69,7 @@ __all__ = [
     "merge_changes",
     "override_changes",
     "parse_override",
+    "parse_value",
     "read_config_file",
     "replace",
 ]
@@ -406,10 +407,20 @@ def config_from_dict(data: Mapping[str, Any]) -> RunConfig:
     return build(RunConfig, data, "")
 
 
-def parse_override(text: str) -> tuple[str, Any]:
-    """Split a ``dotted.key=value`` override; the value is read as a TOML value.
+def parse_value(raw: str) -> Any:
+    """Read the value of an override (``500``, ``[1, 2]``, ``"a"``) as TOML.
 
     Bare words that are not valid TOML (``rk4``, ``finite-difference``) are strings.
+    """
+    raw = raw.strip()
+    try:
+        return tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        return raw
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """Split a ``dotted.key=value`` override; the value is read by :func:`parse_value`.
 
     Raises:
         ConfigError: When ``text`` has no ``=`` or an empty key.
@@ -418,12 +429,7 @@ def parse_override(text: str) -> tuple[str, Any]:
     key = key.strip()
     if not sep or not key or any(not part for part in key.split(".")):
         raise ConfigError(f"--set {text!r}: expected dotted.key=value, e.g. controller.eta=500")
-    raw = raw.strip()
-    try:
-        value = tomllib.loads(f"v = {raw}")["v"]
-    except tomllib.TOMLDecodeError:
-        value = raw
-    return key, value
+    return key, parse_value(raw)
 
 
 def apply_overrides(data: Mapping[str, Any], overrides: Sequence[str]) -> dict[str, Any]:

@@ -227,8 +227,7 @@ def sweep(
         ConfigError: For a bad metric, a directory of another sweep, bad options or a
             scheduler that does not answer.
     """
-    from fcc_pin.experiments.sweep import check_metric, run_sweep
-    from fcc_pin.experiments.sweep.aggregate import sweep_findings
+    from fcc_pin.experiments.sweep import check_metric, run_sweep, sweep_findings
     from fcc_pin.report.sweep_figures import write_sweep_figures
 
     check_metric(metric)

@@ -11,6 +11,7 @@ experiments only through the analysis stage's findings.
 """
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -219,6 +220,7 @@ def test_no_import_cycle_anywhere_in_the_package():
 FINDINGS = "fcc_pin.experiments.analysis.findings"
 """The report's one window on the experiments: the findings' types."""
 
+
 def _experiments_imports(name: str) -> set[str]:
     """Every ``fcc_pin.experiments`` module ``name`` imports, ``TYPE_CHECKING`` included."""
     tree = ast.parse(ALL_MODULES[name].read_text(encoding="utf-8"))
@@ -244,6 +246,18 @@ def test_the_report_imports_from_the_experiments_only_the_findings():
         assert _experiments_imports(f"fcc_pin.report.{name}") == {FINDINGS}, name
 
 
+def test_the_report_takes_from_the_findings_only_what_they_export():
+    from fcc_pin.experiments.analysis import findings
+
+    taken = {}
+    for name in (n for n in ALL_MODULES if n.startswith("fcc_pin.report")):
+        for node in ast.walk(ast.parse(ALL_MODULES[name].read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and node.module == FINDINGS:
+                taken.update({alias.name: name for alias in node.names})
+    assert {"SweepFindings", "Region"} <= set(taken)  # the sweep and stability figures' input
+    assert {n: m for n, m in taken.items() if n not in findings.__all__} == {}
+
+
 def test_findings_are_frozen_dataclasses():
     import dataclasses
 
@@ -251,23 +265,76 @@ def test_findings_are_frozen_dataclasses():
 
     types = [getattr(findings, n) for n in ("Claim", "Criterion", "PaperNumber",
              "InputSmoothness", "TdeStatistics", "TdeFigure", "VarReading", "VarArgument",
-             "Findings")]  # fmt: skip
+             "Findings", "SweepFindings", "Region")]  # fmt: skip
     for cls in types:
         assert dataclasses.is_dataclass(cls), cls
         assert cls.__dataclass_params__.frozen, cls
 
 
-def test_the_sweep_and_stability_figures_draw_frozen_values():
-    import dataclasses
+STRING_BOUNDARY = {"fcc_pin.config", "fcc_pin.config_values", "fcc_pin.cli"}
+"""Where dotted ``key=value`` strings are read (``--set``, ``--grid``, TOML)."""
 
-    from fcc_pin.experiments.analysis import findings
+DOTTED_KEY = re.compile(r"^(\w+|\{\})(\.(\w+|\{\}))+=")
+"""``plant.friction.fv=``, ``controller.{}=``, ``{}.{}=``: a dotted key being assigned."""
 
-    for cls in (findings.SweepFindings, findings.Region):
-        assert dataclasses.is_dataclass(cls) and cls.__dataclass_params__.frozen, cls
+
+def dotted_config_strings(source: str) -> list[str]:
+    """Dotted ``key=value`` strings built from code, and ``apply_overrides`` calls.
+
+    An f-string counts when its text, with every ``{…}`` as ``{}``, starts with a dotted
+    key and ``=`` (``f"plant.friction.fv={level}"``); so does a string literal starting
+    so that is concatenated (``"plant.friction.fv=" + str(level)``). ``f"{k}={v}"``
+    (a bare name, e.g. a table's ``eta=2000``) does not.
+    """
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.JoinedStr):
+            text = "".join(v.value if isinstance(v, ast.Constant) else "{}" for v in node.values)
+            if DOTTED_KEY.match(text):
+                found.append(ast.unparse(node))
+        elif isinstance(node, ast.BinOp) and isinstance(node.op, (ast.Add, ast.Mod)):
+            left = node.left
+            if isinstance(left, ast.Constant) and isinstance(left.value, str):
+                if DOTTED_KEY.match(left.value.replace("%s", "{}")):
+                    found.append(ast.unparse(node))
+        elif isinstance(node, ast.Call):
+            func = node.func
+            name = func.id if isinstance(func, ast.Name) else getattr(func, "attr", "")
+            if name == "apply_overrides":
+                found.append(ast.unparse(node))
+    return found
+
+
+def test_the_dotted_string_finder_finds_planted_ones():
+    planted = """
+a = f"plant.friction.fv={level}"
+b = f"controller.{name}={value}"
+c = f"{section}.{key}={value}"
+d = "plant.friction.fc=" + str(level)
+e = "sim.seed=%s" % seed
+f = config_from_dict(cfg.apply_overrides(data, overrides))
+g = apply_overrides(data, ["sim.duration=1"])
+"""
+    assert len(dotted_config_strings(planted)) == 7
+    harmless = """
+a = f"{k}={v:.4g}"
+b = f"--set {text!r}: expected dotted.key=value"
+c = f"{key} = {value}: expected a number"
+d = cfg.with_(plant__friction__fv=level)
+e = "η = " + str(eta)
+"""
+    assert dotted_config_strings(harmless) == []
+
+
+def test_no_dotted_config_string_outside_the_config_and_cli_boundary():
+    found = {name: hits for name, path in ALL_MODULES.items() if name not in STRING_BOUNDARY
+             if (hits := dotted_config_strings(path.read_text(encoding="utf-8")))}  # fmt: skip
+    assert found == {}
+    # the finder does read the boundary: the CLI/TOML loader applies its --set strings
+    assert dotted_config_strings(ALL_MODULES["fcc_pin.config"].read_text(encoding="utf-8"))
 
 
 def test_no_module_level_cache_in_the_report():
     for name in (n for n in ALL_MODULES if n.startswith("fcc_pin.report")):
         text = ALL_MODULES[name].read_text(encoding="utf-8")
         assert "weakref" not in text and "lru_cache" not in text and "_CACHE" not in text, name
-

@@ -42,9 +42,11 @@ Modules, each importing only those above it (and, from the experiments, only
 :mod:`~fcc_pin.report.writer`             :func:`write_report`
 ========================================= ==================================================
 
-The figures of the other commands render their own typed results:
-:mod:`~fcc_pin.report.sweep_figures`, :mod:`~fcc_pin.report.stability_figures` and
-:mod:`~fcc_pin.report.robustness_figures`.
+The figures of the other commands draw values computed before them (types of
+:mod:`fcc_pin.experiments.analysis.findings`): :mod:`~fcc_pin.report.sweep_figures` a
+sweep's ``SweepFindings``, :mod:`~fcc_pin.report.stability_figures` the stability
+analysis's (η, L) ``Region`` and :mod:`~fcc_pin.report.robustness_figures` a
+``Robustness``.
 
 Only the figure modules import matplotlib, and only when they draw, so the Markdown and
 HTML side, e.g. the command line's dispatching process while a pool draws the figures,

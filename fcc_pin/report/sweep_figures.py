@@ -208,9 +208,7 @@ def _scatter(data: SweepFindings) -> Figure:
     )
     _colorbar(fig, dots, ax, data.metric_label)
     if data.unstable.any():
-        ax.scatter(
-            x[data.unstable], y[data.unstable], label=UNSTABLE_LABEL, **UNSTABLE
-        )
+        ax.scatter(x[data.unstable], y[data.unstable], label=UNSTABLE_LABEL, **UNSTABLE)
         ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), fontsize=8, frameon=False)
     ax.set_xlabel(data.key_labels[0])
     ax.set_ylabel(data.key_labels[1])

@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fcc_pin import ConfigError, config_from_dict, config_to_dict, load_config, replace, simulate
-from fcc_pin.config import apply_overrides, parse_override
+from fcc_pin.config import apply_overrides, parse_override, parse_value
 
 
 def test_defaults_are_the_papers_setup():
@@ -96,6 +96,22 @@ def test_malformed_override_and_file_are_clear(tmp_path):
         load_config(bad)
     with pytest.raises(ConfigError, match="cannot be read"):
         load_config(tmp_path / "missing.toml")
+
+
+def test_a_value_is_read_as_toml_and_a_bare_word_as_a_string():
+    cases = {"500": 500, " 1e9 ": 1e9, "-2.5": -2.5, "[1, [2, 3]]": [1, [2, 3]], "true": True,
+             '"rk4"': "rk4", "rk4": "rk4", "finite-difference": "finite-difference",
+             "{a = 1}": {"a": 1}, "": ""}  # fmt: skip
+    for raw, expected in cases.items():
+        value = parse_value(raw)
+        assert value == expected and type(value) is type(expected), raw
+
+
+@settings(max_examples=60, deadline=None)
+@given(raw=st.one_of(st.integers(-10**6, 10**6).map(str), st.floats(allow_nan=False).map(repr),
+                     st.text("abcxyz-_ 0123456789.,[]", max_size=12)))  # fmt: skip
+def test_an_override_s_value_is_parse_value_of_its_right_hand_side(raw):
+    assert parse_override(f"plant.friction.fv={raw}") == ("plant.friction.fv", parse_value(raw))
 
 
 def test_replace_validates_like_the_loader():

@@ -11,8 +11,8 @@ names the typed results a :class:`Findings` carries (:class:`Reproduction`,
 :class:`Transients`, :class:`Studies`, …, for the figures' time series and the tables'
 per-run metrics) and the published numbers and fixed definitions rendered next to ours.
 The figures of the other commands find their inputs here too: the stability analysis's
-:class:`StabilityReport` and its (η, L) :class:`Region`, and a sweep's
-:class:`SweepFindings` (its points with the seeds aggregated).
+(η, L) :class:`Region` and a sweep's :class:`SweepFindings` (its points with the seeds
+aggregated, computed by :func:`~fcc_pin.experiments.sweep.aggregate.sweep_findings`).
 """
 
 from __future__ import annotations
@@ -27,7 +27,6 @@ from fcc_pin.experiments.metrics import Metrics
 from fcc_pin.experiments.paper import PAPER, SCENARIOS, VARIANTS
 from fcc_pin.experiments.reproduce import Reproduction
 from fcc_pin.experiments.robustness import Robustness
-from fcc_pin.experiments.stability.boundaries import StabilityReport
 from fcc_pin.experiments.stability.region import Region
 from fcc_pin.experiments.studies import Studies
 from fcc_pin.experiments.studies.common import N_JOINTS, PAPER_IMPROVEMENT, SCENARIO_LEVELS
@@ -78,7 +77,6 @@ __all__ = [
     "VarReading",
     # the typed results of fcc-pin stability and fcc-pin sweep that their figures draw
     "Region",
-    "StabilityReport",
     "SweepFindings",
 ]
 

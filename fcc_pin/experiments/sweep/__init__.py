@@ -8,6 +8,8 @@ on local processes or Dask, outcomes as :class:`fcc_pin.runs.RunOutcome`).
   :mod:`~fcc_pin.experiments.sweep.sampling`.
 - :mod:`~fcc_pin.experiments.sweep.store`: the resumable output directory.
 - :mod:`~fcc_pin.experiments.sweep.table`: ``sweep.csv`` and the figures' metric.
+- :mod:`~fcc_pin.experiments.sweep.aggregate`: :func:`sweep_findings`, what the figure
+  draws (:class:`SweepFindings`: the seeds averaged, the unstable points, labels, layout).
 - :mod:`~fcc_pin.experiments.sweep.run`: :func:`run_sweep`, all of it in one call.
 - :mod:`~fcc_pin.experiments.sweep.progress`: the command line's progress bar.
 
@@ -22,6 +24,7 @@ Example::
     print(sweep.summary())
 """
 
+from fcc_pin.experiments.sweep.aggregate import SweepFindings, sweep_findings
 from fcc_pin.experiments.sweep.progress import ProgressBar
 from fcc_pin.experiments.sweep.run import SweepRun, run_sweep
 from fcc_pin.experiments.sweep.spec import Point, SweepSpec, build_spec, expand
@@ -30,6 +33,7 @@ from fcc_pin.experiments.sweep.table import check_metric, metric_label, metric_v
 __all__ = [
     "Point",
     "ProgressBar",
+    "SweepFindings",
     "SweepRun",
     "SweepSpec",
     "build_spec",
@@ -38,4 +42,5 @@ __all__ = [
     "metric_label",
     "metric_value",
     "run_sweep",
+    "sweep_findings",
 ]

@@ -20,14 +20,15 @@ class SampleRange:
         lo: Lower end (the key's unit).
         hi: Upper end, > ``lo``.
         log: Whether values are spread evenly in log space (both ends > 0).
-        text: The option as given, ``key=…``.
+        text: The option as given, ``key=…``, for error messages (``""`` for a range
+            that no option gave, e.g. a tuning search space).
     """
 
     key: str
     lo: float
     hi: float
     log: bool
-    text: str
+    text: str = ""
 
 
 def latin_hypercube(rng: np.random.Generator, n: int) -> np.ndarray:

@@ -33,7 +33,7 @@ from fcc_pin.config import (
     config_from_dict,
     config_to_dict,
     merge_changes,
-    parse_override,
+    parse_value,
 )
 from fcc_pin.errors import ConfigError
 from fcc_pin.experiments.sweep.sampling import SampleRange, draw_columns
@@ -171,7 +171,7 @@ def _has_bare_colon(text: str) -> bool:
 
 
 def _number(raw: str, option: str, what: str) -> float:
-    _key, value = parse_override(f"x={raw}")
+    value = parse_value(raw)
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise ConfigError(f"{option}: {what} = {raw!r}: expected a finite number")
     return float(value)
@@ -198,7 +198,7 @@ def parse_grid(text: str) -> GridAxis:
         items = split_values(raw)
         if "" in items:
             raise ConfigError(f"{option}: an empty value; expected key=v1,v2,…")
-        return GridAxis(key, tuple(parse_override(f"{key}={i}")[1] for i in items), "list", text)
+        return GridAxis(key, tuple(parse_value(i) for i in items), "list", text)
     parts = [p.strip() for p in raw.split(":")]
     log = parts[0] == "log"
     if log:
@@ -206,7 +206,7 @@ def parse_grid(text: str) -> GridAxis:
     if len(parts) != 3:
         raise ConfigError(f"{option}: expected key=a:b:n or key=log:a:b:n")
     a, b = _number(parts[0], option, "a"), _number(parts[1], option, "b")
-    _key, n = parse_override(f"x={parts[2]}")
+    n = parse_value(parts[2])
     if isinstance(n, bool) or not isinstance(n, int):
         raise ConfigError(f"{option}: n = {parts[2]!r}: expected an integer count n >= 1")
     if not 1 <= n <= MAX_POINTS:

@@ -113,7 +113,7 @@ def candidates(
     first = {r.key: float(defaults[r.key]) for r in space}
     if budget == 1:
         return [first]
-    ranges = [SampleRange(r.key, r.lo, r.hi, r.log, f"{r.key}={r.lo}:{r.hi}") for r in space]
+    ranges = [SampleRange(r.key, r.lo, r.hi, r.log) for r in space]
     columns = draw_columns([], ranges, budget - 1, seed)
     draws = [{r.key: float(f"{columns[r.key][i]:.4g}") for r in space} for i in range(budget - 1)]
     return [first, *draws]
