@@ -91,3 +91,16 @@ def test_every_notebook_is_collected_with_the_notebook_marker(tmp_path):
 
     assert expected and collected("notebook") == expected
     assert collected("not notebook") == []
+
+
+def test_ci_runs_the_readme_test_command_and_the_docs_build():
+    root = TESTS.parent
+    readme = (root / "README.md").read_text(encoding="utf-8")
+    ci = (root / ".ci" / "run").read_text(encoding="utf-8")
+    blocks = re.findall(r"```bash\n(.*?)```", readme, re.S)
+    test_command = next(line for b in blocks for line in b.splitlines() if "pytest" in line
+                        and "[test]" in line)  # fmt: skip
+    assert test_command in ci.splitlines()
+    sphinx = re.search(r"python -m sphinx -W --keep-going -b html docs docs/_build/html", readme)
+    assert sphinx, "the README names the docs build"
+    assert re.search(r"python -m sphinx -W --keep-going( -q)? -b html docs docs/_build/html", ci)

@@ -1,4 +1,4 @@
-"""Write the report files: ``report.md`` and the same content as ``report.html``."""
+"""Write the report files: ``report.md``, the same content as ``report.html``, ``results.md``."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ from pathlib import Path
 from fcc_pin.experiments.analysis.findings import Findings
 from fcc_pin.report.html import html_page
 from fcc_pin.report.markdown import render_markdown
+from fcc_pin.report.results_page import results_page
 
 __all__ = ["write_report"]
 
@@ -20,7 +21,10 @@ def write_report(
     *,
     embed_images: bool = False,
 ) -> tuple[Path, Path]:
-    """Render ``findings`` into ``out/report.md`` and ``out/report.html``.
+    """Render ``findings`` into ``out/report.md``, ``out/report.html`` and ``out/results.md``.
+
+    ``results.md`` is the documentation's results page (:mod:`fcc_pin.report.results_page`):
+    no wall times, so it is the same on every machine for the same config.
 
     Args:
         findings: What to report, from :func:`~fcc_pin.experiments.analysis.analyse`.
@@ -50,4 +54,5 @@ def write_report(
     html_path.write_text(
         html_page(text, base=directory if embed_images else None), encoding="utf-8"
     )
+    (directory / "results.md").write_text(results_page(findings) + "\n", encoding="utf-8")
     return md_path, html_path
