@@ -32,6 +32,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         force=args.force,
         workers=args.jobs or None,  # --jobs 0: every core, as before
         progress=_progress,
+        retune=args.retune,
     )
     print(format_table(reproduction))
     print(
@@ -332,6 +333,9 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--no-studies", action="store_true",
                      help="skip the open-choice studies (the default; kept for old scripts)")
     rep.add_argument("--quick", action="store_true", help="shorter open-choice studies")
+    rep.add_argument("--retune", action="store_true",
+                     help="rerun the equal-budget tuning and the three verdicts (≈ 20-40 min "
+                          "on 2 cores) instead of reading the package's cache")  # fmt: skip
     rep.set_defaults(func=_cmd_reproduce)
 
     rob = sub.add_parser("robustness", help="TDC/NTSM/FCC under sensors, friction, disturbances")

@@ -51,6 +51,7 @@ def reproduce(
     force: bool = False,
     workers: int | None = None,
     progress: Progress | None = None,
+    retune: bool = False,
 ) -> Reproduction:
     """Reproduce the paper's Section 4 into ``out``: runs, figures, animations, report.
 
@@ -71,9 +72,10 @@ def reproduce(
         force: Replace an existing, non-empty ``out``.
         workers: Worker processes (``None``: one per core; 1: this process only).
         progress: Called with one-line progress messages.
-
-    Returns:
-        The reproduction (metrics and results of every (scenario, controller) run).
+        retune: Rerun the equal-budget tuning (``fcc-pin tune``) and the three verdicts
+            (``fcc-pin verdicts``) on this session, with a progress bar, and write both
+            to the package cache; otherwise the report reads the cache (fast). Either way
+            ``out`` gets a copy, ``verdicts.json``.
 
     Raises:
         OutputExistsError: When ``out`` is not empty and ``force`` is off.
@@ -110,6 +112,13 @@ def reproduce(
             transients = transients_from(base, part["transient"], reproduction)
             check = substep_check.build(base, reproduction, part["sub-step check"])
             timings["paper runs, transients and sub-step check (s)"] = time.perf_counter() - started
+            verdicts = _fair_verdicts(base, session, retune, say)
+            if isinstance(verdicts, str):
+                say(f"three verdicts: {verdicts}")
+            else:
+                (staging / "verdicts.json").write_text(
+                    json.dumps(verdicts.to_json(), indent=1, default=float) + "\n"
+                )
             found = None
             if studies:
                 say("measuring what the paper leaves open (η, integrator, q̈ source, start)")
@@ -122,7 +131,7 @@ def reproduce(
             say("drawing the figures and animations, writing the runs")
             mark = time.perf_counter()
             findings = analyse(reproduction, transients=transients, studies=found,
-                               substep_check=check)  # fmt: skip
+                               substep_check=check, verdicts=verdicts)  # fmt: skip
             jobs = [Job(*job) for job in figure_jobs(findings, staging / "figures")]
             pages = Job(export_results_html, (animation_targets(reproduction, staging),), 1.5)
             outputs = session.start([pages, *jobs])
@@ -146,6 +155,42 @@ def reproduce(
         )
         say(f"wrote {len(figures)} figures, report.md/html, one HTML animation per scenario")
     return reproduction
+
+
+def _fair_verdicts(base: RunConfig, session: Session, retune: bool, say: Progress) -> Any:
+    """The three-verdict data (read from the cache, or rerun), or why there is none.
+
+    Returns:
+        A :class:`~fcc_pin.experiments.tuning.verdicts.VerdictData`, or one line (str)
+        saying why the report has no verdicts (a stale cache, another base setup).
+    """
+    from fcc_pin.errors import ConfigError
+    from fcc_pin.experiments.sweep import ProgressBar
+    from fcc_pin.experiments.tuning import TuningProtocol, load_tuning, run_tuning, save_tuning
+    from fcc_pin.experiments.tuning.verdicts import load_verdicts, run_verdicts, save_verdicts
+
+    if not retune:
+        try:
+            return load_verdicts(tuning=load_tuning(base=base))
+        except ConfigError as exc:
+            return str(exc)
+    protocol = TuningProtocol()
+    mark = time.perf_counter()
+    say(f"retuning: {protocol.n_runs()} runs of the equal-budget protocol")
+    bar = ProgressBar()
+    try:
+        tuning = run_tuning(protocol, base, session=session, progress=bar)
+    finally:
+        bar.close()
+    say(f"retuned in {time.perf_counter() - mark:.0f} s; running the three verdicts")
+    bar = ProgressBar()
+    try:
+        data = run_verdicts(tuning, session=session, progress=bar)
+    finally:
+        bar.close()
+    for path in (save_tuning(tuning), save_verdicts(data)):
+        say(f"wrote {path}")
+    return data
 
 
 def robustness(

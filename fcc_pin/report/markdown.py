@@ -25,6 +25,7 @@ from fcc_pin.report.labels import controller_label, controller_order
 from fcc_pin.report.sections import model_check_section, results_section, study_section
 from fcc_pin.report.setup_section import setup_section
 from fcc_pin.report.var_definition import var_definition_section
+from fcc_pin.report.verdicts_section import verdicts_section, verdicts_summary
 from fcc_pin.version import __version__
 
 __all__ = ["render_markdown"]
@@ -54,6 +55,7 @@ def render_markdown(
         *_comparison_section(findings),
         *_measured_section(findings, by_name, directory),
         *_claims_section(findings),
+        *verdicts_section(findings),
         *_discussion_section(findings.discussion),
         *study_section(findings.studies, by_name, directory, findings.substep_check),
         *_appendix(reproduction.base),
@@ -90,6 +92,7 @@ def _summary(findings: Findings) -> list[str]:
         f"- {findings.holding_criteria}/{len(findings.tested_criteria)} of our own reproduction "
         "criteria hold (section 6.3; not the paper's claims, not counted above).",
         *(f"- {d}" for d in findings.discussion[:2]),
+        *verdicts_summary(findings),
         "",
     ]
 

@@ -12,7 +12,8 @@ from hypothesis import strategies as st
 from fcc_pin import simulate
 from fcc_pin.cli import main
 from fcc_pin.errors import ConfigError
-from fcc_pin.experiments.metrics import Metrics, compute_metrics
+from fcc_pin.experiments.inputs import ideal_torque
+from fcc_pin.experiments.metrics import Metrics, compute_metrics, window_slice
 from fcc_pin.experiments.paper import default_base_config
 from fcc_pin.experiments.tuning import (
     EVALUATION_CASES,
@@ -27,7 +28,16 @@ from fcc_pin.experiments.tuning import (
     save_tuning,
     tuning_config,
 )
-from fcc_pin.experiments.tuning.protocol import choose, config_hash, controller_defaults
+from fcc_pin.experiments.tuning.protocol import (
+    CHATTER_FACTOR,
+    CLIP_FRACTION,
+    PROTOCOL_VERSION,
+    choose,
+    clip_limit,
+    config_hash,
+    controller_defaults,
+)
+from fcc_pin.experiments.tuning.space import ERROR_DYNAMICS, MBAR_RANGE
 from fcc_pin.runs import RunOutcome
 
 
@@ -100,22 +110,38 @@ def _outcome(rms, du, clipped=(0, 0)):
 
 
 def test_judge_scores_the_mean_rms_under_the_chattering_and_clipping_bounds():
-    ref = [_outcome((2e-3, 1e-3), (1.0, 0.5)), _outcome((4e-3, 3e-3), (2.0, 1.0), (5, 0))]
-    ok = judge({"eta": 1.0}, [_outcome((1e-3, 1e-3), (1.5, 1.0)),
-                              _outcome((2e-3, 4e-3), (3.9, 0.2), (3, 2))], ref)  # fmt: skip
+    # mean|du*| per joint of two cases; at most 5 and 2 clipped samples
+    ideal, limits = [[0.5, 0.25], [1.0, 0.5]], [5, 2]
+    ok = judge({"eta": 1.0}, [_outcome((1e-3, 1e-3), (5.0, 2.5), (2, 3)),
+                              _outcome((2e-3, 4e-3), (3.9, 0.2), (1, 1))], ideal, limits, 10.0)
     assert ok.feasible and ok.why == ""
     assert ok.score == pytest.approx((1e-3 + 1e-3 + 2e-3 + 4e-3) / 4, rel=1e-15)
-    assert ok.du_ratio == pytest.approx(2.0)  # 1.0/0.5 on joint 2 of case 1
-    chatter = judge({}, [_outcome((1e-3, 1e-3), (2.1, 0.5)), ref[1]], ref)
-    assert not chatter.feasible and "chatter 2.10x" in chatter.why
-    clips = judge({}, [_outcome((1e-3, 1e-3), (1.0, 0.5), (0, 1)), ref[1]], ref)
-    assert not clips.feasible and "clips" in clips.why
-    gone = judge({}, [RunOutcome(None, diverged_at=0.5, status="diverged"), ref[1]], ref)
+    assert ok.du_ratio == pytest.approx(10.0)  # 5.0/0.5 and 2.5/0.25 in case 1: at the bound
+    assert ok.clipped == (5, 2)
+    ref = _outcome((1e-3, 1e-3), (1.0, 0.5))
+    chatter = judge({}, [_outcome((1e-3, 1e-3), (1.0, 2.6)), ref], ideal, limits, 10.0)
+    assert not chatter.feasible and "chatter 10.40x" in chatter.why
+    clips = judge({}, [ref, _outcome((1e-3, 1e-3), (1.0, 0.5), (2, 1))], ideal, limits, 10.0)
+    assert not clips.feasible and "clips 3 samples" in clips.why
+    gone = judge({}, [RunOutcome(None, diverged_at=0.5, status="diverged"), ref], ideal, limits)
     assert gone.score == math.inf and not gone.feasible and gone.why == "diverged"
     pick = choose("fcc", "ideal", [chatter, ok, clips])
     assert pick.params == {"eta": 1.0} and pick.feasible
     fallback = choose("fcc", "ideal", [gone, chatter, clips])
     assert not fallback.feasible and fallback.params == clips.params  # smallest du ratio
+
+
+def test_the_bounds_are_the_tasks_not_a_controllers():
+    assert CHATTER_FACTOR == 10.0 and CLIP_FRACTION == 0.005
+    # 0.5 % of a 10-s case at 1 kHz: 50 samples; a 0.4-s case: 2
+    assert clip_limit(TUNING_CASES[0], 1e-3) == 50
+    assert clip_limit(Case(0.0, 0.8, 0.4, 0.4, 1), 1e-3) == 2
+    # every compared controller searches M̄ over one range holding the paper's 0.15
+    assert all(space[-1] == MBAR_RANGE for space in SEARCH_SPACES.values())
+    for name in ("tdc", "fcc", "ivf", "fls"):  # the laws with error dynamics (s+k1)(s+k2)
+        assert set(ERROR_DYNAMICS) <= set(SEARCH_SPACES[name])
+    assert not {"k1", "k2"} & {r.key for r in SEARCH_SPACES["ntsm"]}
+    assert all(controller_defaults(n)["mbar"] == 0.15 for n in SEARCH_SPACES)
 
 
 TINY = tuple(Case(friction=f, amplitude=0.8, frequency=0.4, duration=0.4, seed=1) for f in (0, 80))
@@ -124,7 +150,7 @@ TINY = tuple(Case(friction=f, amplitude=0.8, frequency=0.4, duration=0.4, seed=1
 def test_run_tuning_spends_the_same_budget_and_scores_what_simulate_measures(tmp_path):
     protocol = TuningProtocol(budget=3, sensings=("ideal",), controllers=("ivf", "tdc"), cases=TINY)
     result = run_tuning(protocol, workers=1)
-    assert protocol.n_runs() == 1 * 2 * 3 * 2
+    assert protocol.n_runs() == (1 * 2 * 3 + 1) * 2  # and one u* reference run per case
     for name in ("ivf", "tdc"):
         tuned = result.tuned["ideal"][name]
         assert len(tuned.candidates) == 3
@@ -138,12 +164,20 @@ def test_run_tuning_spends_the_same_budget_and_scores_what_simulate_measures(tmp
                                                           "ivf", cand.params))).RMS)
            for case in TINY]  # fmt: skip
     assert cand.score == pytest.approx(float(np.mean(rms)), rel=1e-12)
-    # TDC's defaults are the reference: ratio 1, feasible.
+    # The chattering reference is u*, the torque that tracks each case exactly: recompute
+    # mean|Δu*| and TDC's defaults' ratio to it alone.
+    ratios = []
+    for i, case in enumerate(TINY):
+        run = simulate(tuning_config(default_base_config(), "ideal", case, "tdc", {}))
+        ideal = np.abs(np.diff(ideal_torque(run)[window_slice(run)], axis=0)).mean(axis=0)
+        assert result.ideal_du[i] == pytest.approx(ideal.tolist(), rel=1e-12)
+        ratios += (np.array(compute_metrics(run).mean_du) / ideal).tolist()
     ref = result.tuned["ideal"]["tdc"].candidates[0]
-    assert ref.du_ratio == 1.0 and ref.feasible
+    assert ref.du_ratio == pytest.approx(max(ratios), rel=1e-12)
     path = save_tuning(result, tmp_path / "tuned.json")
     back = load_tuning(path)
     assert back.tuned == result.tuned and back.config_hash == result.config_hash
+    assert back.ideal_du == result.ideal_du
     assert back.params("ideal", "ivf") == result.params("ideal", "ivf")
     with pytest.raises(ConfigError, match="no tuned parameters for 'fcc'"):
         back.params("ideal", "fcc")
@@ -151,13 +185,14 @@ def test_run_tuning_spends_the_same_budget_and_scores_what_simulate_measures(tmp
 
 def test_a_stale_or_broken_cache_is_refused(tmp_path):
     protocol = TuningProtocol(budget=1, sensings=("ideal",), controllers=("ivf",), cases=TINY)
-    doc = {"protocol_version": 1, "config_hash": config_hash(protocol, default_base_config()),
+    doc = {"protocol_version": PROTOCOL_VERSION,
+           "config_hash": config_hash(protocol, default_base_config()),
            "protocol": protocol.to_json(), "tuned": {}}  # fmt: skip
     path = tmp_path / "t.json"
     path.write_text(json.dumps(doc))
     assert load_tuning(path).tuned == {}
     for key, value, message in [("config_hash", "0" * 16, "config_hash"),
-                                ("protocol_version", 0, "protocol_version = 0")]:  # fmt: skip
+                                ("protocol_version", 1, "protocol_version = 1")]:  # fmt: skip
         path.write_text(json.dumps({**doc, key: value}))
         with pytest.raises(ConfigError, match=message) as err:
             load_tuning(path)

@@ -205,3 +205,52 @@ def test_the_shipped_tuning_and_verdicts_are_current_and_recompute():
                 assert ratio == pytest.approx([a / b for a, b in zip(fcc, ntsm, strict=True)])
                 ratios = [r for rs in v.numbers["fcc_over_ntsm"].values() for r in rs]
                 assert v.holds == all(r < 1 for r in ratios)
+
+
+def test_the_box_plots_are_over_the_last_three_cycles():
+    from fcc_pin.experiments.metrics import window_slice
+    from fcc_pin.experiments.tuning.evaluation import evaluate
+    from fcc_pin.runs import Session
+
+    config = default_base_config().with_(trajectory__frequency=1.0, sim__duration=4.0,
+                                         controller__name="tdc")  # fmt: skip
+    with Session(workers=1) as session:
+        outcome = session.run([config], keep_results=True)[0]
+    result = outcome.result
+    window = window_slice(result)
+    assert 0 < window.start < result.t.shape[0]  # 3 of the run's 4 cycles
+    got = evaluate(outcome)
+    assert got.outcome.result is None  # the time series are dropped
+    for j in range(2):
+        assert got.box[j] == box_stats(result.error[window, j])
+        assert got.box[j] != box_stats(result.error[:, j])  # the start transient is out
+
+
+def test_the_delayed_tde_loop_is_unstable_at_the_papers_mbar_and_not_below():
+    from scipy.optimize import brentq
+
+    from fcc_pin.experiments.tuning.delay import delay_stability
+    from fcc_pin.model.mbar import mass_matrices
+    from fcc_pin.model.robot import load_robot_from_config
+
+    paper = delay_stability(samples=40)
+    m = mass_matrices(load_robot_from_config(default_base_config().robot),
+                      np.array([paper.posture]))[0]  # fmt: skip
+    lam = np.linalg.eigvals(np.linalg.solve(m, 0.15 * np.eye(2))).real.max()
+    assert paper.lambda_max == pytest.approx(lam, rel=1e-12) and paper.posture == (0.0, 0.0)
+    assert paper.rho_undelayed < 1.0 < paper.rho_delayed and 0 < paper.unstable_fraction < 1
+    # a smaller M̄ fails the other way at the paper's k1, k2 (a slow mode, without delay
+    # too); smaller error-dynamics gains open the window
+    small = delay_stability(mbar=0.05, samples=40)
+    assert small.lambda_max == pytest.approx(lam / 3, rel=1e-12)
+    assert small.rho_undelayed > 1.0 and small.rho_delayed > 1.0
+    slow = delay_stability(mbar=0.08, samples=40, k1=3.0, k2=20.0)
+    assert slow.rho_undelayed < 1.0 and slow.rho_delayed < 1.0
+    # The pure TDE loop u_k = u_{k-1} - r (u_{k-2} + u_{k-3}) / 2 is stable for r < 2√2 − 2;
+    # pairing u_{k-2} instead has the root z = −1 for every r.
+    def radius(r):
+        return np.abs(np.roots([1.0, -1.0, r / 2, r / 2])).max()
+
+    assert brentq(lambda r: radius(r) - 1.0, 0.5, 1.5) == pytest.approx(2 * 2**0.5 - 2)
+    for r in (0.1, 0.5, 1.0, 1.5):
+        assert np.min(np.abs(np.roots([1.0, 0.0, r / 2 - 1.0, r / 2]) + 1.0)) < 1e-9

@@ -17,6 +17,7 @@ from fcc_pin.experiments.analysis.findings import (
     SubstepCheck,
     TdeFigure,
     Transients,
+    VerdictData,
 )
 from fcc_pin.experiments.analysis.sentences import (
     input_sentence,
@@ -41,6 +42,7 @@ def analyse(
     model_check: ModelCheckReport | None = None,
     substep_check: SubstepCheck | None = None,
     timings: Mapping[str, float] | None = None,
+    verdicts: VerdictData | str | None = None,
 ) -> Findings:
     """Every number and verdict the report shows, from the runs.
 
@@ -54,6 +56,8 @@ def analyse(
         model_check: The model check, carried for its section.
         substep_check: The sub-step check, carried for its section.
         timings: Extra wall times (label → s) for the header.
+        verdicts: The three-verdict data (:mod:`fcc_pin.experiments.tuning.verdicts`), or
+            one line saying why there is none.
     """
     scenarios = list(reproduction.results)
     cycle_rms = {} if transients is None else {
@@ -95,6 +99,7 @@ def analyse(
         transient_samples={} if transients is None else {
             k: min(r.t.shape[0], 2 * cycle_length(r)) for k, r in transients.results.items()
         },  # fmt: skip
+        **({"verdicts_missing": verdicts} if isinstance(verdicts, str) else {"verdicts": verdicts}),
     )
 
 

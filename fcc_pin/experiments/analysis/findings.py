@@ -35,12 +35,15 @@ from fcc_pin.experiments.transient import (
     OFFSET_RAD,
     Transients,
 )
+from fcc_pin.experiments.tuning.evaluation import CONDITION_LABELS
+from fcc_pin.experiments.tuning.verdicts import VerdictData
 
 if TYPE_CHECKING:
     from fcc_pin.model.check import ModelCheckReport
 
 __all__ = [
     "BAND_RAD",
+    "CONDITION_LABELS",
     "CONVERGENCE_FRACTION",
     "N_JOINTS",
     "OFFSET_RAD",
@@ -70,6 +73,7 @@ __all__ = [
     "Transients",
     "VarArgument",
     "VarReading",
+    "VerdictData",
 ]
 
 PAPER_TRIO: tuple[str, ...] = ("tdc", "ntsm", "fcc")
@@ -304,6 +308,10 @@ class Findings:
         transient_samples: ``transient_samples[(start, scenario, controller)]``: the
             logged samples of the first two reference cycles, drawn in the transient
             figures.
+        verdicts: The three verdicts of each controller-comparison claim (paper's
+            parameters / equal tuning, ideal / equal tuning, realistic) with the tuned
+            parameters, read from the cache or rerun; ``None`` when not available.
+        verdicts_missing: Why ``verdicts`` is ``None`` (one line; ``""`` otherwise).
     """
 
     reproduction: Reproduction
@@ -333,6 +341,8 @@ class Findings:
     cycle_rms: Mapping[tuple[str, str, str], np.ndarray]
     first_cycle_ratio: Mapping[tuple[str, str, str], float | None]
     transient_samples: Mapping[tuple[str, str, str], int]
+    verdicts: VerdictData | None = None
+    verdicts_missing: str = ""
 
     @property
     def tested_claims(self) -> tuple[Claim, ...]:

@@ -37,6 +37,7 @@ def tuning_to_json(result: TuningResult) -> dict[str, Any]:
         "runs": result.protocol.n_runs(),
         "wall_time_s": round(result.wall_time, 1),
         "protocol": result.protocol.to_json(),
+        "ideal_du": result.ideal_du,
         "tuned": {s: {c: t.to_json() for c, t in by.items()} for s, by in result.tuned.items()},
     }
 
@@ -65,7 +66,8 @@ def tuning_from_json(
             f"{where}: config_hash = {data.get('config_hash')!r}, expected {expected!r} "
             f"(the protocol, base config or search ranges changed); {rerun}"
         )
-    result = TuningResult(protocol, expected, wall_time=float(data.get("wall_time_s", 0.0)))
+    result = TuningResult(protocol, expected, wall_time=float(data.get("wall_time_s", 0.0)),
+                          ideal_du=[[float(x) for x in row] for row in data.get("ideal_du", [])])
     result.tuned = {s: {c: TunedController.from_json(t) for c, t in by.items()}
                     for s, by in data["tuned"].items()}  # fmt: skip
     return result

@@ -31,6 +31,7 @@ from fcc_pin.experiments.reproduce import reproduction_configs
 from fcc_pin.experiments.transient import TransientMetrics, transient_configs, transient_metrics
 from fcc_pin.experiments.tuning.protocol import TuningResult
 from fcc_pin.runs import RunOutcome, Session
+from fcc_pin.runs.metrics import window_slice
 
 __all__ = [
     "CONDITIONS",
@@ -93,7 +94,8 @@ class Evaluated:
     Attributes:
         outcome: Metrics (last three cycles), clipping and status.
         transient: Transient metrics (``None`` for a run without a result).
-        box: Per-joint :func:`box_stats` over the whole run (``()`` without a result).
+        box: Per-joint :func:`box_stats` over the metrics window, the last three reference
+            cycles the paper's indices and Fig. 14 use (``()`` without a result).
     """
 
     outcome: RunOutcome
@@ -107,7 +109,8 @@ def evaluate(outcome: RunOutcome) -> Evaluated:
     compact = dataclasses.replace(outcome, result=None)
     if not outcome.ok or result is None:
         return Evaluated(compact)
-    box = tuple(box_stats(result.error[:, j]) for j in range(result.n_joints))
+    error = result.error[window_slice(result)]
+    box = tuple(box_stats(error[:, j]) for j in range(result.n_joints))
     return Evaluated(compact, transient_metrics(result), box)
 
 

@@ -4,20 +4,39 @@ For each (sensing, controller) the protocol evaluates the same number of paramet
 sets — the *budget*: the controller's defaults plus ``budget − 1`` seeded Latin-
 hypercube draws over its declared ranges (:mod:`~fcc_pin.experiments.tuning.space`) —
 on every tuning case (:mod:`~fcc_pin.experiments.tuning.cases`), so a budget B costs
-``B × cases`` runs per controller and sensing. Kept from ``benchmarks/tune_baselines.py``:
+``B × cases`` runs per controller and sensing. The rules (version :data:`PROTOCOL_VERSION`):
 
 - the criterion: the mean over joints and cases of the RMS error over the metrics
   window (the last three reference cycles);
-- the constraints: no divergence and mean|Δu| ≤ :data:`CHATTER_FACTOR` × TDC's (TDC at
-  the paper's gains, same sensing, same case) on every joint in every case;
-- the shared TDE gains fixed at the paper's values (only a controller's own parameters
-  are searched) and CTC as an untuned reference.
+- chattering: on every joint in every case, mean|Δu| over the metrics window ≤
+  :data:`CHATTER_FACTOR` × mean|Δu*|, where u* is the torque that tracks the case's
+  reference exactly (inverse dynamics along it plus eq. 41's friction at the desired
+  velocity, :func:`fcc_pin.experiments.inputs.ideal_torque`) over the same window — the
+  measure of the report's smoothness criterion (TV(u)/TV(u*)), one bound for every
+  controller and both sensings;
+- clipping: at most :data:`CLIP_FRACTION` of a case's samples (all joints together)
+  clipped at the effort limit over the whole run;
+- no divergence; M̄ searched by every law and k1, k2 by every law that has them, each
+  over one range (:mod:`~fcc_pin.experiments.tuning.space` says why); CTC an untuned
+  reference.
 
-Changed: the search is an equal-budget Latin hypercube instead of per-controller grids
-(and NTSM's two stages), TDC is tuned too (over k1, k2), the runs are on tuning cases
-distinct from the paper's evaluation cases, a point may not clip the torque at the
-effort limit more often than the TDC reference does in the same case, and everything is
-repeated for each sensing preset. All runs go through one call of
+Version 1 bounded mean|Δu| by 2 × that of TDC at the paper's gains in the same case and
+sensing, and clipping by that TDC's clipped samples. That reference is not neutral:
+without friction TDC's mean|Δu| is within 10 % of u*'s, so the bound there was ≈ 2.2 ×
+TV(u*) against 3.6–4.7 × with friction, and FCC had 1 feasible candidate of 20; under
+realistic sensing TDC at M̄ = 0.15 is itself unstable near θ = (0, 0) (see
+:mod:`~fcc_pin.experiments.tuning.space`), so the "2 × TDC" bound and "no more clipping
+than TDC" measured against a broken loop, and no FCC or IVF candidate was feasible.
+u* depends on the task only. The factor 10 is an order of magnitude above what the task
+needs: under realistic sensing every TDE law passes the encoder noise's second
+difference to u, ≈ 13 N·m per sample per kg·m² of M̄ (1.9 N·m at M̄ = 0.15, measured),
+against mean|Δu*| = 0.07 N·m per sample on joint 2 without friction, so a bound near
+the report's "smooth" (2 ×) would leave no TDE law feasible there; under ideal sensing
+TDC at the paper's gains has 1.0–2.4 × (so the bound does not bind it).
+
+Also from version 1: the search is an equal-budget Latin hypercube, TDC is tuned too,
+the runs are on tuning cases distinct from the paper's evaluation cases, and everything
+is repeated for each sensing preset. All runs go through one
 :class:`~fcc_pin.runs.Session` (local processes or Dask).
 """
 
@@ -31,17 +50,23 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+import numpy as np
+
 from fcc_pin.config import RunConfig, config_to_dict
 from fcc_pin.controllers import CONTROLLERS
 from fcc_pin.errors import ConfigError
+from fcc_pin.experiments.inputs import ideal_torque
 from fcc_pin.experiments.paper import default_base_config
 from fcc_pin.experiments.tuning.cases import EVALUATION_CASES, TUNING_CASES, Case, check_cases
 from fcc_pin.experiments.tuning.space import SEARCH_SPACES, candidates, check_budget
+from fcc_pin.loop.simulation import PAPER_MBAR
 from fcc_pin.presets import SENSING_PRESETS
 from fcc_pin.runs import RunOutcome, Session
+from fcc_pin.runs.metrics import window_slice
 
 __all__ = [
     "CHATTER_FACTOR",
+    "CLIP_FRACTION",
     "DEFAULT_BUDGET",
     "PROTOCOL_VERSION",
     "REFERENCE",
@@ -50,16 +75,21 @@ __all__ = [
     "TunedController",
     "TuningProtocol",
     "TuningResult",
+    "clip_limit",
+    "ideal_du",
     "judge",
     "run_tuning",
     "tuning_config",
 ]
 
-PROTOCOL_VERSION = 1
+PROTOCOL_VERSION = 2
 """Bumped whenever the protocol's rules change (a cached result then is stale)."""
 
-CHATTER_FACTOR = 2.0
-"""Allowed mean|Δu| relative to the TDC reference's, per joint and case."""
+CHATTER_FACTOR = 10.0
+"""Allowed mean|Δu| relative to the ideal torque u*'s, per joint and case."""
+
+CLIP_FRACTION = 0.005
+"""Allowed share of a case's samples clipped at the effort limit (all joints together)."""
 
 DEFAULT_BUDGET = 20
 """Parameter sets per (controller, sensing) of ``fcc-pin tune``."""
@@ -68,7 +98,8 @@ TUNED_CONTROLLERS: tuple[str, ...] = ("tdc", "ntsm", "fcc", "ivf", "fls")
 """The compared controllers (CTC is the untuned reference)."""
 
 REFERENCE = "tdc"
-"""The chattering and clipping reference: this controller at its defaults (paper's gains)."""
+"""The controller whose run at its defaults under ideal sensing gives each case's reference
+samples for u* (any controller would do: u* depends on the reference only)."""
 
 
 @dataclass(frozen=True)
@@ -81,7 +112,7 @@ class TuningProtocol:
         controllers: Controllers to tune (keys of the search spaces).
         cases: Tuning cases.
         evaluation: The evaluation cases the tuning cases must differ from.
-        chatter_factor: The chattering bound relative to the reference.
+        chatter_factor: The chattering bound relative to u*'s mean|Δu*|.
         seed: Seed of the Latin hypercube.
     """
 
@@ -112,9 +143,9 @@ class TuningProtocol:
         check_cases(self.cases, self.evaluation)
 
     def n_runs(self) -> int:
-        """Simulations of the whole protocol (the TDC reference shares TDC's defaults)."""
-        per_sensing = len(self.controllers) * self.budget + (REFERENCE not in self.controllers)
-        return len(self.sensings) * per_sensing * len(self.cases)
+        """Simulations of the whole protocol, the u* reference runs (one per case) included."""
+        per_sensing = len(self.controllers) * self.budget
+        return (len(self.sensings) * per_sensing + 1) * len(self.cases)
 
     def to_json(self) -> dict[str, Any]:
         """Plain dict (cases as dicts)."""
@@ -172,9 +203,16 @@ def config_hash(protocol: TuningProtocol, base: RunConfig) -> str:
 
 
 def controller_defaults(controller: str) -> dict[str, float]:
-    """The default value of every searched parameter of ``controller``."""
+    """The default value of every searched parameter of ``controller``.
+
+    ``mbar = "auto"`` is the paper's 0.15 kg·m² on the paper's arm, the tuning's base.
+    """
     config = CONTROLLERS[controller].config()
-    return {r.key: float(getattr(config, r.key)) for r in SEARCH_SPACES[controller]}
+    out = {}
+    for r in SEARCH_SPACES[controller]:
+        value = getattr(config, r.key)
+        out[r.key] = PAPER_MBAR if r.key == "mbar" and value == "auto" else float(value)
+    return out
 
 
 def tuning_config(
@@ -194,7 +232,7 @@ class Candidate:
         params: The parameter values.
         rms: Mean RMS over joints (rad) per case; ``nan`` for a run without metrics.
         score: The criterion, mean of ``rms`` (rad); ``inf`` when a run has no metrics.
-        du_ratio: Largest mean|Δu| ratio to the reference over joints and cases.
+        du_ratio: Largest mean|Δu| / mean|Δu*| over joints and cases.
         clipped: Clipped samples per case (whole run, all joints).
         feasible: Whether every constraint holds.
         why: Why not (``""`` when feasible).
@@ -212,17 +250,19 @@ class Candidate:
 def judge(
     params: Mapping[str, float],
     outcomes: Sequence[RunOutcome],
-    reference: Sequence[RunOutcome],
+    ideal_du: Sequence[Sequence[float]],
+    clip_limits: Sequence[int],
     chatter_factor: float = CHATTER_FACTOR,
 ) -> Candidate:
-    """Score a parameter set from its outcomes, one per case, against the reference's.
+    """Score a parameter set from its outcomes, one per case.
 
-    Raises:
-        ConfigError: When the reference itself has no metrics in a case.
+    Args:
+        params: The parameter set.
+        outcomes: One run outcome per case.
+        ideal_du: Per case, mean|Δu*| per joint (N·m per sample) over the metrics window.
+        clip_limits: Per case, the most clipped samples allowed (all joints together).
+        chatter_factor: The chattering bound relative to ``ideal_du``.
     """
-    for o in reference:
-        if o.metrics is None:
-            raise ConfigError(f"tuning reference {REFERENCE} has no metrics: {o.text}")
     clipped = tuple(int(sum(o.saturation)) for o in outcomes)
     if any(o.metrics is None for o in outcomes):
         bad = next(o for o in outcomes if o.metrics is None)
@@ -232,8 +272,8 @@ def judge(
     rms = tuple(_mean(o.metrics.RMS) for o in outcomes)  # type: ignore[union-attr]
     ratios = [
         du / ref_du if ref_du > 0 else (math.inf if du > 0 else 1.0)
-        for o, r in zip(outcomes, reference, strict=True)
-        for du, ref_du in zip(o.metrics.mean_du, r.metrics.mean_du, strict=True)  # type: ignore[union-attr]
+        for o, ref in zip(outcomes, ideal_du, strict=True)
+        for du, ref_du in zip(o.metrics.mean_du, ref, strict=True)  # type: ignore[union-attr]
     ]
     du_ratio = max(ratios)
     score = _mean(rms)
@@ -242,10 +282,31 @@ def judge(
         why.append("non-finite")
     if du_ratio > chatter_factor:
         why.append(f"chatter {du_ratio:.2f}x")
-    ref_clipped = [int(sum(r.saturation)) for r in reference]
-    if any(c > rc for c, rc in zip(clipped, ref_clipped, strict=True)):
+    if any(c > limit for c, limit in zip(clipped, clip_limits, strict=True)):
         why.append(f"clips {sum(clipped)} samples")
     return Candidate(dict(params), rms, score, du_ratio, clipped, not why, "; ".join(why))
+
+
+def ideal_du(outcome: RunOutcome) -> list[float]:
+    """mean|Δu*| per joint (N·m per sample) over the metrics window of ``outcome``'s run.
+
+    Raises:
+        ConfigError: When the run has no result or its friction is not eq. 41's.
+    """
+    result = outcome.result
+    if result is None:
+        raise ConfigError(f"tuning: the u* reference run has no result: {outcome.text}")
+    try:
+        torque = ideal_torque(result)[window_slice(result)]
+    except ValueError as exc:
+        raise ConfigError(f"tuning: u* cannot be computed for this friction model ({exc})") \
+            from None
+    return np.abs(np.diff(torque, axis=0)).mean(axis=0).tolist()
+
+
+def clip_limit(case: Case, period: float) -> int:
+    """The most clipped samples allowed in ``case``: :data:`CLIP_FRACTION` of its samples."""
+    return int(CLIP_FRACTION * round(case.duration / period))
 
 
 def _mean(values: Sequence[float]) -> float:
@@ -334,12 +395,15 @@ class TuningResult:
         config_hash: :func:`config_hash` of the protocol and base configuration.
         tuned: ``tuned[sensing][controller]``.
         wall_time: Seconds the runs took.
+        ideal_du: Per tuning case, mean|Δu*| per joint (N·m per sample), the chattering
+            reference.
     """
 
     protocol: TuningProtocol
     config_hash: str
     tuned: dict[str, dict[str, TunedController]] = field(default_factory=dict)
     wall_time: float = 0.0
+    ideal_du: list[list[float]] = field(default_factory=list)
 
     def params(self, sensing: str, controller: str) -> dict[str, float]:
         """The tuned parameters of ``controller`` under ``sensing``.
@@ -381,30 +445,31 @@ def run_tuning(
     base = default_base_config() if base is None else base
     jobs: list[tuple[str, str, dict[str, float]]] = []  # (sensing, controller, params)
     for sensing in protocol.sensings:
-        if REFERENCE not in protocol.controllers:
-            jobs.append((sensing, REFERENCE, controller_defaults(REFERENCE)))
         for controller in protocol.controllers:
             defaults = controller_defaults(controller)
             for params in candidates(controller, protocol.budget, protocol.seed, defaults):
                 jobs.append((sensing, controller, params))
     configs = [tuning_config(base, s, case, c, p) for s, c, p in jobs for case in protocol.cases]
+    references = [tuning_config(base, "ideal", case, REFERENCE, {}) for case in protocol.cases]
     started = time.perf_counter()
     if session is None:
         with Session(workers, scheduler=scheduler) as own:
             outcomes = own.run(configs, progress=progress)
+            reference = own.run(references, keep_results=True)
     else:
         outcomes = session.run(configs, progress=progress)
+        reference = session.run(references, keep_results=True)
+    ideal = [ideal_du(o) for o in reference]
+    limits = [clip_limit(case, float(base.sim.period)) for case in protocol.cases]
     n = len(protocol.cases)
     by_job = [outcomes[k * n : (k + 1) * n] for k in range(len(jobs))]
-    result = TuningResult(protocol, config_hash(protocol, base))
+    result = TuningResult(protocol, config_hash(protocol, base), ideal_du=ideal)
     result.wall_time = time.perf_counter() - started
     for sensing in protocol.sensings:
         mine = [(c, p, o) for (s, c, p), o in zip(jobs, by_job, strict=True) if s == sensing]
-        ref_defaults = controller_defaults(REFERENCE)
-        reference = next(o for c, p, o in mine if c == REFERENCE and p == ref_defaults)
         result.tuned[sensing] = {}
         for controller in protocol.controllers:
-            cands = [judge(p, o, reference, protocol.chatter_factor)
+            cands = [judge(p, o, ideal, limits, protocol.chatter_factor)
                      for c, p, o in mine if c == controller]  # fmt: skip
             result.tuned[sensing][controller] = choose(controller, sensing, cands)
     return result

@@ -1,16 +1,34 @@
 """What each controller may change when it is tuned: its declared parameter ranges.
 
-Every compared controller searches only its own parameters; the gains it shares with
-the others stay at the paper's values (M̄ = 0.15 kg·m² and, for the laws that have them,
-k1 = 10, k2 = 70 1/s), as in ``benchmarks/tune_baselines.py``. TDC's own parameters
-*are* k1 and k2, so TDC searches them. CTC is the reference and is not tuned.
+Every compared controller searches its own parameters, the TDE gain M̄ that all of them
+share (:data:`MBAR_RANGE`) and, for the laws that have them (TDC, FCC, IVF, FLS), the
+error-dynamics gains k1, k2 (:data:`ERROR_DYNAMICS`), each over one range for everyone.
+CTC is the reference and is not tuned. (Version 1 searched only a law's own parameters,
+with M̄ = 0.15 and k1 = 10, k2 = 70 fixed for all but TDC, whose own parameters are k1
+and k2.)
+
+Why M̄ and k1, k2 are searched (protocol version 2): M̄ is the gain of the TDE loop
+itself, and the paper chose 0.15 kg·m² for exact, undelayed measurements. With one
+sample of delay the TDE loop u_k = u_{k−1} − M̄·M⁻¹·(u_{k−2} + u_{k−3})/2 + … (finite-
+difference q̈) is stable only while λ(M⁻¹M̄) stays below 2√2 − 2 ≈ 0.83 (against 2
+without delay); on the paper's arm λ_max(M⁻¹·0.15) reaches 1.03 at θ = (0, 0), so at the
+paper's M̄ TDC is unstable on 15 % of the paper's reference (ρ up to 1.12 in the
+linearised loop of :mod:`fcc_pin.experiments.stability.linear`; see
+:mod:`~fcc_pin.experiments.tuning.delay`) and the sensor noise it amplifies there makes
+it clip. A smaller M̄ alone does not help: the slow TDE loop then fails the other way
+(continuous-time limit (L·M/M̄)·s³ + s² + K_D·s + K_P, stable only for M̄ >
+L·M·K_P/K_D), and the linearised loop at k1 = 10, k2 = 70 has ρ > 1 for M̄ ≤ 0.12 kg·m²
+without delay and for M̄ ≥ 0.12 with it: at the paper's error-dynamics gains no M̄ is
+stable under the delay; a smaller k1 (K_P/K_D) opens the window. No choice of a law's
+other gains fixes that; choosing M̄, k1 and k2 for the sensing is what a practitioner
+would do, so every law that has them may.
 
 The search draws ``budget − 1`` points of a seeded Latin hypercube over the ranges (in
 log space for gains spanning decades) and adds the controller's defaults as the first
 point, so each controller gets exactly ``budget`` parameter sets and the tuned result
 is never worse than its defaults on the tuning cases. A Latin hypercube rather than a
-grid: the controllers have 1 (IVF) to 5 (NTSM) parameters, and an equal budget on a
-grid would mean 20 values of Γ but fewer than 2 per NTSM parameter; the hypercube puts
+grid: the controllers have 3 (TDC) to 6 (NTSM) parameters, and an equal budget on a
+grid would mean fewer than 2 values per NTSM parameter; the hypercube puts
 one sample in each of ``budget − 1`` strata of every parameter, whatever the dimension.
 """
 
@@ -24,7 +42,14 @@ import numpy as np
 from fcc_pin.errors import ConfigError
 from fcc_pin.experiments.sweep.sampling import SampleRange, draw_columns
 
-__all__ = ["SEARCH_SPACES", "ParameterRange", "candidates", "check_budget"]
+__all__ = [
+    "ERROR_DYNAMICS",
+    "MBAR_RANGE",
+    "SEARCH_SPACES",
+    "ParameterRange",
+    "candidates",
+    "check_budget",
+]
 
 
 @dataclass(frozen=True)
@@ -46,14 +71,24 @@ class ParameterRange:
     unit: str = ""
 
 
+MBAR_RANGE = ParameterRange("mbar", 0.02, 0.3, unit="kg·m²")
+"""M̄, searched by every compared controller over the same range (it holds the paper's
+0.15 kg·m², the default on the paper's arm)."""
+
+ERROR_DYNAMICS: tuple[ParameterRange, ...] = (
+    ParameterRange("k1", 3.0, 30.0, unit="1/s"),
+    ParameterRange("k2", 20.0, 2000.0, unit="1/s"),
+)
+"""k1, k2 of the error dynamics (s + k1)(s + k2), searched by every law that has them
+(TDC, FCC, IVF, FLS; NTSM's surface has its own gains) over the same ranges."""
+
 SEARCH_SPACES: dict[str, tuple[ParameterRange, ...]] = {
-    "tdc": (
-        ParameterRange("k1", 3.0, 30.0, unit="1/s"),
-        ParameterRange("k2", 20.0, 2000.0, unit="1/s"),
-    ),
+    "tdc": (*ERROR_DYNAMICS, MBAR_RANGE),
     "fcc": (
         ParameterRange("eta", 100.0, 20000.0, unit="1/s²"),
         ParameterRange("s_max", 0.05, 5.0, unit="rad/s"),
+        *ERROR_DYNAMICS,
+        MBAR_RANGE,
     ),
     "ntsm": (
         ParameterRange("gamma", 1.05, 1.9, log=False),
@@ -61,11 +96,14 @@ SEARCH_SPACES: dict[str, tuple[ParameterRange, ...]] = {
         ParameterRange("K1", 100.0, 30000.0, unit="1/s²"),
         ParameterRange("K2", 1.0, 10000.0, unit="rad^(1-ρ)/s²"),
         ParameterRange("rho", 0.2, 0.95, log=False),
+        MBAR_RANGE,
     ),
-    "ivf": (ParameterRange("Gamma", 0.3, 30.0, unit="1/s"),),
+    "ivf": (ParameterRange("Gamma", 0.3, 30.0, unit="1/s"), *ERROR_DYNAMICS, MBAR_RANGE),
     "fls": (
         ParameterRange("kappa", 10.0, 3000.0, unit="1/s"),
         ParameterRange("s_max", 0.01, 3.0, unit="rad/s"),
+        *ERROR_DYNAMICS,
+        MBAR_RANGE,
     ),
 }
 """Controller → the ranges of its own parameters (the grids of

@@ -20,7 +20,7 @@ def format_tuning(result: TuningResult) -> str:
         f"controller and sensing, {len(p.cases)} tuning cases, {p.n_runs()} runs in "
         f"{result.wall_time:.0f} s",
         "cases: " + "; ".join(c.label() for c in p.cases),
-        f"{'sensing':<10}{'ctrl':<6}{'mean RMS (rad)':>15}{'du/TDC':>8}{'feasible':>10}  "
+        f"{'sensing':<10}{'ctrl':<6}{'mean RMS (rad)':>15}{'du/u*':>8}{'feasible':>10}  "
         "parameters",
     ]
     for sensing, by in result.tuned.items():

@@ -15,7 +15,8 @@ runs of :mod:`~fcc_pin.experiments.tuning.evaluation`:
   first-cycle peak |e| from rest and shortest settling into |e| ≤ 0.01 rad from rest
   and from an offset, every joint;
 - 22 (§4.4, Fig. 14) ``significant``: FCC's box is the lowest and its whiskers the
-  shortest (means over joints of the IQR and of the whisker range, all samples).
+  shortest (means over joints of the IQR and of the whisker range, over the last three
+  reference cycles, the window of the paper's indices; whiskers at 1.5·IQR, our rule).
 
 A verdict is ``None`` (not testable) when a run it needs has no metrics (diverged).
 """
@@ -32,7 +33,9 @@ from typing import Any
 import numpy as np
 
 from fcc_pin.errors import ConfigError
+from fcc_pin.experiments.paper import default_base_config
 from fcc_pin.experiments.tuning.cache import DEFAULT_PATH
+from fcc_pin.experiments.tuning.delay import DelayStability, delay_stability
 from fcc_pin.experiments.tuning.evaluation import (
     CONDITION_LABELS,
     CONDITIONS,
@@ -40,7 +43,14 @@ from fcc_pin.experiments.tuning.evaluation import (
     ConditionRuns,
     run_conditions,
 )
-from fcc_pin.experiments.tuning.protocol import TuningResult
+from fcc_pin.experiments.tuning.protocol import (
+    CLIP_FRACTION,
+    PROTOCOL_VERSION,
+    TuningResult,
+    clip_limit,
+    controller_defaults,
+)
+from fcc_pin.experiments.tuning.space import SEARCH_SPACES
 from fcc_pin.runs import Session
 from fcc_pin.runs.metrics import Metrics
 
@@ -229,6 +239,12 @@ class VerdictData:
         claims: One :class:`ClaimVerdicts` per claim.
         runs: Condition → its reduced runs (parameters included).
         config_hash: The tuning result's configuration hash (``""`` without one).
+        tuning_notes: ``tuning_notes[condition][controller]``: feasibility, candidates,
+            tuning score and chattering ratio of the chosen parameters.
+        stored_runs: :meth:`run_table` as read back from JSON.
+        protocol: The tuning protocol's rules as data (version, budget, cases, bounds,
+            mean|Δu*| per case).
+        delay: The delayed TDE loop at the paper's M̄ (:mod:`.delay`); ``None`` if absent.
     """
 
     claims: list[ClaimVerdicts]
@@ -236,6 +252,8 @@ class VerdictData:
     config_hash: str = ""
     tuning_notes: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)
     stored_runs: list[dict[str, Any]] = field(default_factory=list)
+    protocol: dict[str, Any] = field(default_factory=dict)
+    delay: DelayStability | None = None
 
     def run_table(self) -> list[dict[str, Any]]:
         """One row per evaluation run (empty for verdicts read from JSON).
@@ -263,6 +281,8 @@ class VerdictData:
             "conditions": {c: CONDITION_LABELS[c] for c in self.runs},
             "parameters": {c: r.params for c, r in self.runs.items()},
             "tuning_notes": self.tuning_notes,
+            "protocol": self.protocol,
+            "delay": None if self.delay is None else self.delay.to_json(),
             "runs": self.run_table() or self.stored_runs,
             "claims": [
                 {"number": c.number, "claim": c.claim, "where": c.where, "change": c.change(),
@@ -284,9 +304,11 @@ class VerdictData:
         ]  # fmt: skip
         runs = {c: ConditionRuns(c, {n: dict(p) for n, p in params.items()})
                 for c, params in data["parameters"].items()}  # fmt: skip
+        delay = data.get("delay")
         out = cls(claims, runs, str(data.get("config_hash", "")),
-                  dict(data.get("tuning_notes", {})))  # fmt: skip
-        out.stored_runs = list(data.get("runs", []))
+                  dict(data.get("tuning_notes", {})), list(data.get("runs", [])),
+                  dict(data.get("protocol", {})),
+                  None if delay is None else DelayStability.from_json(delay))  # fmt: skip
         return out
 
     def summary(self) -> list[str]:
@@ -319,7 +341,19 @@ def run_verdicts(
         }
         for sensing, by in tuning.tuned.items()
     }  # fmt: skip
-    return VerdictData(judge_claims(runs), runs, tuning.config_hash, notes)
+    notes["paper"] = {name: {"params": controller_defaults(name)} for name in runs["paper"].params
+                      if name in SEARCH_SPACES}  # fmt: skip
+    p = tuning.protocol
+    period = float(default_base_config().sim.period)
+    protocol = {
+        "version": PROTOCOL_VERSION, "budget": p.budget, "seed": p.seed,
+        "chatter_factor": p.chatter_factor, "clip_fraction": CLIP_FRACTION,
+        "cases": [c.label() for c in p.cases],
+        "clip_limits": [clip_limit(c, period) for c in p.cases],
+        "ideal_du": tuning.ideal_du, "runs": p.n_runs(), "wall_time_s": tuning.wall_time,
+    }  # fmt: skip
+    return VerdictData(judge_claims(runs), runs, tuning.config_hash, notes, [], protocol,
+                       delay_stability())  # fmt: skip
 
 
 VERDICTS_PATH = DEFAULT_PATH.with_name("verdicts.json")
