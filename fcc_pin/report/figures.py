@@ -10,8 +10,8 @@ Per scenario (paper figure numbers in brackets; Fig. 14 is the paper's box plot)
 ``<scenario>_control``    applied torque u per joint vs t, with a zoom (Figs. 4 / 8 / 12)
 ``<scenario>_metrics``    MAV / RMS / Var over the metrics window per joint and
                           controller (Figs. 5 / 9 / 13)
-``<scenario>_boxplot``    distribution of e over *all* samples per joint and controller
-                          (Fig. 14)
+``<scenario>_boxplot``    distribution of e over the metrics window (the last three
+                          cycles) per joint and controller (Fig. 14)
 ========================= =========================================================
 
 and across scenarios ``improvement_vs_paper`` (FCC's variance improvement over TDC,
@@ -19,7 +19,7 @@ ours next to the paper's) and ``rms_vs_friction``.
 
 Every figure is a :class:`matplotlib.figure.Figure` rendered by the Agg canvas: no
 pyplot, no global state. Lines are decimated (min/max per pixel column) so plotting
-stays fast; box plots and metrics always use every sample.
+stays fast; box plots and metrics use every sample of the metrics window.
 
 The figure functions and writers live here; the labels, colours and captions come from
 :mod:`fcc_pin.report.labels` and the matplotlib plumbing from :mod:`fcc_pin.report.plotting`
@@ -37,7 +37,13 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from fcc_pin.experiments.analysis.findings import PAPER, SCENARIOS, Metrics, Reproduction
+from fcc_pin.experiments.analysis.findings import (
+    PAPER,
+    SCENARIOS,
+    Metrics,
+    Reproduction,
+    window_slice,
+)
 from fcc_pin.loop.result import Result
 from fcc_pin.loop.trajectory import make_trajectory
 from fcc_pin.report.labels import (
@@ -311,9 +317,11 @@ def figure_metrics(metrics: Mapping[str, Metrics], scenario: str) -> Figure:
 
 
 def figure_boxplot(results: Mapping[str, Result], scenario: str) -> Figure:
-    """Box plots of e over all samples per joint and controller (paper Fig. 14).
+    """Box plots of e over the metrics window per joint and controller (paper Fig. 14).
 
-    Left: e (rad), linear, as in the paper (whiskers: 1.5·IQR; dots: outliers).
+    The window is the last three cycles, where the paper computes its indices; the start
+    transient is left out. Left: e (rad), linear, as in the paper (whiskers: 1.5·IQR,
+    our rule: the paper states none; dots: outliers).
     Right: |e| on a log scale (whiskers: 1st/99th percentiles), which keeps controllers
     whose errors differ by decades readable. Boxes: quartiles; solid line: median;
     dashed line: mean.
@@ -324,10 +332,10 @@ def figure_boxplot(results: Mapping[str, Result], scenario: str) -> Figure:
     for name in names:
         st = controller_style(name, names)
         for j in range(n):
-            data.append(results[name].error[:, j])
+            data.append(results[name].error[window_slice(results[name]), j])
             labels.append(f"{st['label']} {j + 1}")
             colors.append(st["color"])
-    n_samples = results[names[0]].t.shape[0]
+    n_samples = data[0].shape[0]
     fig = new_figure(max(8.0, 1.1 * len(data) + 2), 4.6, bottom=0.85, wspace=0.18)
     lin, log = fig.subplots(1, 2)
     flier = {"marker": ".", "markersize": 1.5, "alpha": 0.4, "rasterized": True}
@@ -353,7 +361,8 @@ def figure_boxplot(results: Mapping[str, Result], scenario: str) -> Figure:
         ax.tick_params(axis="x", labelrotation=45)
         ax.grid(True, axis="y", alpha=0.3)
     lin.set_ylabel("e = q_d − q (rad)")
-    lin.set_title("error (linear, as in the paper's Fig. 14)", fontsize=10, loc="left")
+    lin.set_title("error (linear, as in the paper's Fig. 14; whiskers 1.5·IQR, ours)",
+                  fontsize=10, loc="left")
     log.set_yscale("log")
     floor = [np.percentile(a, 1.0) for a in absolute]
     floor = [f for f in floor if f > 0]

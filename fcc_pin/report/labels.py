@@ -54,7 +54,7 @@ KIND_TITLES: dict[str, str] = {
     "error": "Tracking error",
     "control": "Control input",
     "metrics": "Performance indices over the metrics window",
-    "boxplot": "Error distribution over all samples",
+    "boxplot": "Error distribution over the metrics window",
 }
 """Title of each per-scenario figure kind."""
 
@@ -125,6 +125,19 @@ def caption_for(path: str | os.PathLike[str]) -> str:
             "δ − f, joint 1, around a velocity reversal under significant friction."
         )
     scenario, _, kind = stem.rpartition("_")
+    if kind == "boxplot" and scenario:
+        number = PAPER_FIGURES.get(scenario, {}).get(kind)
+        ref = (
+            f" (cf. the paper's Fig. {number}, whose caption repeats Fig. 11's “Tracking-error "
+            "curves of the three controllers under significant frictional disturbance”)"
+            if number
+            else ""
+        )
+        return (
+            f"{KIND_TITLES[kind]} (last three cycles), {scenario_title(scenario)}: boxes "
+            "quartiles, solid line median, dashed line mean; whiskers and outliers by the "
+            f"1.5·IQR rule, ours{ref}."
+        )
     if kind in KIND_TITLES and scenario:
         number = PAPER_FIGURES.get(scenario, {}).get(kind)
         ref = f" (cf. the paper's Fig. {number})" if number else ""

@@ -79,13 +79,17 @@ def _header(findings: Findings) -> list[str]:
 
 def _summary(findings: Findings) -> list[str]:
     """How many of the paper's testable claims hold (ours apart), and two discussion lines."""
-    tested = findings.tested_claims
-    untested = len(findings.claims) - len(tested)
+    sentences = findings.sentences
+    tested = findings.tested_sentences
+    untested = len(sentences) - len(tested)
+    parts = findings.tested_claims
     return [
         "## Summary",
         "",
-        f"- {findings.holding_claims}/{len(tested)} testable claims of the paper "
-        "hold in our measurements (section 6.2)"
+        f"- {findings.holding_sentences}/{len(tested)} testable claims of the paper "
+        "hold in our measurements (section 6.2; one claim per quoted sentence, holding when "
+        f"every tested sub-part holds; {findings.holding_claims}/{len(parts)} tested sub-parts "
+        "hold)"
         + (f"; {untested} could not be tested with the runs made." if untested else "."),
         f"- {findings.holding_criteria}/{len(findings.tested_criteria)} of our own reproduction "
         "criteria hold (section 6.3; not the paper's claims, not counted above).",
@@ -134,9 +138,18 @@ def _claims_section(findings: Findings) -> list[str]:
         )
         for s, by in findings.orderings.items()
     ]
-    verdicts = [
-        (c.claim, c.where, f"“{c.quote}”", c.measured, yes_no(c.holds)) for c in findings.claims
-    ]
+    verdicts = []
+    for sentence in findings.sentences:
+        many = len(sentence.parts) > 1
+        if many:
+            verdicts.append((f"**{sentence.number}**", "", sentence.where, f"“{sentence.quote}”",
+                             f"{len(sentence.parts)} sub-parts below",
+                             yes_no(sentence.holds)))  # fmt: skip
+        for k, c in enumerate(sentence.parts):
+            number = f"{sentence.number}{chr(ord('a') + k)}" if many else f"**{sentence.number}**"
+            verdicts.append((number, c.claim, "" if many else c.where,
+                             "" if many else f"“{c.quote}”", c.measured,
+                             yes_no(c.holds)))  # fmt: skip
     ours = [(c.criterion, c.measured, yes_no(c.holds)) for c in findings.criteria]
     return [
         "## 6. Orderings, the paper's claims and our criteria",
@@ -149,11 +162,15 @@ def _claims_section(findings: Findings) -> list[str]:
         "",
         "### 6.2 The paper's claims",
         "",
-        "Each claim in the paper's words, with its section. Where the paper gives no "
-        "definition (transient, convergence, smooth, jitter, outlier, evenly distributed) the "
+        "One claim per quoted sentence of the paper, in the paper's order, with its section; "
+        "a sentence that makes several checkable statements (per joint, per start, per "
+        "controller, or its numbers and its arithmetic) is one claim with its sub-parts "
+        "(2a, 2b, …) listed under it, and holds when every tested sub-part holds. Where the "
+        "paper gives no definition (accurate, transient, convergence, smooth, jitter, "
+        "outlier, evenly distributed) or no tolerance (its percentages and variances) the "
         "claim column states ours.",
         "",
-        table(("claim", "section", "the paper", "measured", "holds"), verdicts),
+        table(("#", "claim", "section", "the paper", "measured", "holds"), verdicts),
         "",
         "### 6.3 Our reproduction criteria (not the paper's claims)",
         "",

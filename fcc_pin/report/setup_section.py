@@ -215,8 +215,8 @@ def _limit_rows(base: RunConfig, limits: str, ref_period: float) -> list[Row]:
         (
             "box-plot outliers (Fig. 14)",
             '"outside the upper and lower limits" (limits not defined)',
-            "beyond 1.5·IQR of the box",
-            "our rule (MATLAB's default)",
+            "beyond 1.5·IQR of the box, over the metrics window",
+            "our rule (MATLAB's default); the window leaves the start transient out",
         ),
         ("runaway guard", "—", f"|θ̇| > {num(base.sim.max_velocity)} rad/s stops a run", ""),
     ]
@@ -241,7 +241,14 @@ def _friction_row(base: RunConfig) -> Row:
         extra.append(f"Stribeck fs = {friction.fs}, vs = {friction.vs}")
     if np.any(np.asarray(getattr(friction, "cogging_amplitude", 0.0), dtype=float) != 0):
         extra.append(f"cogging {friction.cogging_amplitude} N·m")
-    text = "eq. 41, sgn(0) = 0" if model == "static" and not extra else f"`{model}`"
+    if model == "static" and not extra:
+        text = (
+            "eq. 41 with set-valued Coulomb friction at rest, λ ∈ Fc·Sgn(q̇) (joints can stick)"
+            if base.plant.integrator == "sticking"
+            else f"eq. 41, sgn(0) = 0 (`{base.plant.integrator}`)"
+        )
+    else:
+        text = f"`{model}`"
     return (
         "friction model",
         "eq. 41",

@@ -23,7 +23,7 @@ from fcc_pin.experiments.analysis import (
     orderings,
     paper_comparison,
 )
-from fcc_pin.experiments.analysis.findings import Claim
+from fcc_pin.experiments.analysis.findings import Claim, claim_sentences
 from fcc_pin.experiments.paper import PAPER
 from fcc_pin.experiments.reproduce import Reproduction, run_reproduction
 from fcc_pin.experiments.studies import STUDY_KEYS, run_studies
@@ -247,19 +247,29 @@ def test_summary_counts_only_the_papers_claims(written: dict) -> None:
     rep, md = written["rep"], written["md"]
     claims = claims_table(rep, written["transients"])
     criteria = criteria_table(rep)
+    sentences = claim_sentences(claims)
+    verdicts = [s.holds for s in sentences if s.holds is not None]
     holds = sum(1 for c in claims if c.holds)
     tested = sum(1 for c in claims if c.holds is not None)
-    assert f"- {holds}/{tested} testable claims of the paper hold" in md
+    assert (f"- {sum(verdicts)}/{len(verdicts)} testable claims of the paper hold in our "
+            "measurements (section 6.2; one claim per quoted sentence, holding when every "
+            f"tested sub-part holds; {holds}/{tested} tested sub-parts hold)") in md
+    # a sentence holds exactly when every tested row under its quote holds
+    for s in sentences:
+        rows = [c.holds for c in claims if (c.where, c.quote) == (s.where, s.quote)]
+        assert len(rows) == len(s.parts)
+        tested_rows = [v for v in rows if v is not None]
+        assert s.holds is (all(tested_rows) if tested_rows else None)
     ours = [c for c in criteria if c.holds is not None]
     assert f"- {sum(1 for c in ours if c.holds)}/{len(ours)} of our own reproduction" in md
     # our criteria never appear among the paper's claims, and vice versa
     for c in claims:
         text = c.claim + c.measured
-        assert "FCC-TUNED" not in text and "fcc-tuned" not in text and "±" not in text
+        assert "FCC-TUNED" not in text and "fcc-tuned" not in text
         assert not any(f" {x} " in f" {text} " for x in ("IVF", "FLS", "CTC"))
     paper_part = md.split("### 6.2 The paper's claims")[1].split("### 6.3")[0]
     ours_part = md.split("### 6.3 Our reproduction criteria")[1].split("## 7.")[0]
-    assert "percentage points" not in paper_part and "percentage points" in ours_part
+    assert "percentage points" not in ours_part  # the paper's percentages are its claims
     assert "(`fcc-tuned`)" not in paper_part
     if "fcc-tuned" in rep.metrics["normal"]:
         assert "(`fcc-tuned`)" in ours_part
@@ -401,11 +411,14 @@ def test_boxplot_claims_recomputed(written: dict) -> None:
     results = written["rep"].results["significant"]
     if "ntsm" not in results:
         pytest.skip("NTSM not available")
+    from fcc_pin.experiments.metrics import window_slice
+
     rows = claims_table(written["rep"], written["transients"])
-    st = {n: [_tukey(results[n].error[:, j]) for j in range(2)] for n in ("tdc", "ntsm", "fcc")}
+    # Fig. 14 is judged over the metrics window (the last three cycles), not all samples
+    st = {n: [_tukey(results[n].error[window_slice(results[n]), j]) for j in range(2)]
+          for n in ("tdc", "ntsm", "fcc")}  # fmt: skip
     spread = {n: np.mean([b[1] for b in v]) for n, v in st.items()}
     iqr = {n: np.mean([b[0] for b in v]) for n, v in st.items()}
-    skew = {n: np.mean([abs(b[3]) for b in v]) for n, v in st.items()}
     out = {n: [b[2] for b in v] for n, v in st.items()}
     assert _claim(rows, "Fig. 14: TDC's distribution is the widest").holds is (
         max(spread, key=spread.get) == "tdc")  # fmt: skip
@@ -418,8 +431,11 @@ def test_boxplot_claims_recomputed(written: dict) -> None:
     assert _claim(rows, "Fig. 14: FCC's box is the lowest").holds is (
         min(iqr, key=iqr.get) == "fcc" and min(spread, key=spread.get) == "fcc")  # fmt: skip
     assert _claim(rows, "Fig. 14: FCC's errors have no outliers").holds is (out["fcc"] == [0, 0])
-    assert _claim(rows, "Fig. 14: FCC's errors are the most evenly").holds is (
-        min(skew, key=skew.get) == "fcc")  # fmt: skip
+    for j in range(2):  # "smaller and more evenly distributed ... in each joint"
+        smaller = all(st["fcc"][j][k] <= min(st[n][j][k] for n in st) for k in (0, 1))
+        even = abs(st["fcc"][j][3]) <= min(abs(st[n][j][3]) for n in st)
+        assert _claim(rows, f"Fig. 14, joint {j + 1}: FCC's errors are the smallest").holds is (
+            smaller and even)  # fmt: skip
 
 
 def _tde_identity(result) -> np.ndarray:  # noqa: ANN001
@@ -448,8 +464,8 @@ def test_tde_error_claim_recomputed(written: dict) -> None:
             np.testing.assert_allclose(delta, _tde_identity(r), atol=1e-9 * np.abs(delta).max())
         w = window_slice(by["fcc"])
         start = w.start
-        res_fcc = _tde_identity(by["fcc"]) - by["fcc"].traces["f"][1:-1]
-        rms_fcc = np.sqrt(np.mean(res_fcc[start - 1 :] ** 2, axis=0))
+        # the claim is tested on δ itself: FCC's δ against TDC's δ (not the residual δ − f)
+        rms_fcc = np.sqrt(np.mean(_tde_identity(by["fcc"])[start - 1 :] ** 2, axis=0))
         rms_tdc = np.sqrt(np.mean(_tde_identity(by["tdc"])[start - 1 :] ** 2, axis=0))
         verdict &= bool(np.all(rms_fcc < rms_tdc))
     assert _claim(claims_table(rep), "FCC suppresses the TDE error").holds is verdict

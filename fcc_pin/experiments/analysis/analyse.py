@@ -77,7 +77,7 @@ def analyse(
         smoothness=smoothness,
         tde=tde,
         var_readings=var_readings(reproduction),
-        var_argument=var_argument(reproduction),
+        var_argument=var_argument(reproduction, transients),
         discussion=discussion(reproduction),
         transient_sentences=() if transients is None else transient_sentences(transients),
         tde_sentences=tde_sentences(tde, scenarios),

@@ -1,12 +1,16 @@
 """The paper's claims about its box plots (§4.4, Fig. 14), each checked on our runs.
 
-Fig. 14 shows the errors of the significant-friction runs over all 20,000 samples.
-The paper draws "outliers ... outside the upper and lower limits" without saying where
-the limits are; we use the common rule (also MATLAB's default): whiskers reach the most
-extreme samples within 1.5·IQR of the box, outliers are the samples beyond. The box
-height is the IQR, "the distance between the upper and lower limits" the whisker range.
-"More evenly distributed" is read as the most symmetric box: the smallest mean |quartile
-skewness| (Q3 + Q1 − 2·Q2)/(Q3 − Q1) over the joints. Both readings are ours.
+Fig. 14 shows the errors of the significant-friction runs ("using 20,000 samples", §4.4).
+We draw and judge it over the metrics window, the last three cycles the paper uses for
+all its indices (:func:`~fcc_pin.experiments.metrics.window_slice`), not over every
+sample: the start transient would dominate the whiskers and the outliers. The paper
+draws "outliers ... outside the upper and lower limits" without saying where the limits
+are; we use the common rule (also MATLAB's default): whiskers reach the most extreme
+samples within 1.5·IQR of the box, outliers are the samples beyond. The box height is
+the IQR, "the distance between the upper and lower limits" the whisker range. "Smaller
+and more evenly distributed ... in each joint" is judged per joint: the smallest IQR
+and whisker range, and the most symmetric box (the smallest |quartile skewness|
+(Q3 + Q1 − 2·Q2)/(Q3 − Q1)). All these readings are ours.
 """
 
 from __future__ import annotations
@@ -16,10 +20,11 @@ from collections.abc import Mapping
 import numpy as np
 
 from fcc_pin.experiments.analysis.findings import PAPER_TRIO, Claim
+from fcc_pin.experiments.metrics import window_slice
 from fcc_pin.loop.result import Result
 from fcc_pin.text import controller_label, mean, num
 
-__all__ = ["WHISKER_IQR", "box_stats", "boxplot_claims"]
+__all__ = ["WHISKER_IQR", "box_errors", "box_stats", "boxplot_claims"]
 
 WHISKER_IQR = 1.5
 """Whiskers reach this many IQRs beyond the box (our rule; the paper states none)."""
@@ -50,6 +55,11 @@ def box_stats(error: np.ndarray) -> dict[str, float]:
     }
 
 
+def box_errors(result: Result) -> np.ndarray:
+    """The errors Fig. 14 is drawn and judged on: the metrics window's (rad, samples × joints)."""
+    return result.error[window_slice(result)]
+
+
 def _row(claim: str, quote: str, measured: str, holds: bool | None) -> Claim:
     return Claim(claim, _Q, quote, measured, holds)
 
@@ -62,7 +72,7 @@ def _per_joint(stats: Mapping[str, list[dict[str, float]]], key: str, fmt=num) -
 
 
 def boxplot_claims(results: Mapping[str, Result]) -> list[Claim]:
-    """The Fig. 14 claims on the significant-friction runs (all samples).
+    """The Fig. 14 claims on the significant-friction runs (metrics window).
 
     Args:
         results: Controller → result of the ``significant`` scenario.
@@ -72,14 +82,15 @@ def boxplot_claims(results: Mapping[str, Result]) -> list[Claim]:
     """
     if not all(n in results for n in PAPER_TRIO):
         return []
-    stats = {n: [box_stats(results[n].error[:, j]) for j in range(results[n].n_joints)]
-             for n in PAPER_TRIO}  # fmt: skip
-    n_samples = results["fcc"].t.shape[0]
+    errors = {n: box_errors(results[n]) for n in PAPER_TRIO}
+    stats = {n: [box_stats(e[:, j]) for j in range(e.shape[1])]
+             for n, e in errors.items()}  # fmt: skip
+    n_samples = errors["fcc"].shape[0]
     iqr = {n: mean([b["iqr"] for b in st]) for n, st in stats.items()}
     spread = {n: mean([b["whisker_range"] for b in st]) for n, st in stats.items()}
-    skew = {n: mean([abs(b["skew"]) for b in st]) for n, st in stats.items()}
     out = {n: [b["outliers"] for b in st] for n, st in stats.items()}
-    outliers = f"outliers per joint (of {n_samples} samples): " + _per_joint(stats, "outliers")
+    outliers = (f"outliers per joint (of the window's {n_samples} samples, our 1.5·IQR rule): "
+                + _per_joint(stats, "outliers"))  # fmt: skip
     tdc_q = (
         "the TDC algorithm has the largest error distribution, with the greatest distance "
         "between the upper and lower limits, but there are no outliers."
@@ -116,10 +127,36 @@ def boxplot_claims(results: Mapping[str, Result]) -> list[Claim]:
              min(iqr, key=iqr.get) == "fcc" and min(spread, key=spread.get) == "fcc"),
         _row("Fig. 14: FCC's errors have no outliers", fcc_q, outliers,
              all(o == 0 for o in out["fcc"])),
-        _row("Fig. 14: FCC's errors are the most evenly distributed (most symmetric box)",
-             "the FCC algorithm has smaller and more evenly distributed kinematic errors in "
-             "each joint",
-             "mean |quartile skewness|: "
-             + ", ".join(f"{controller_label(n)} {v:.3f}" for n, v in skew.items()),
-             min(skew, key=skew.get) == "fcc"),
+        *_each_joint_rows(stats),
     ]  # fmt: skip
+
+
+def _each_joint_rows(stats: Mapping[str, list[dict[str, float]]]) -> list[Claim]:
+    """§4.4: "smaller and more evenly distributed kinematic errors in each joint", per joint.
+
+    Smaller: the smallest IQR and whisker range of the three on that joint; more evenly
+    distributed: the smallest |quartile skewness| on that joint.
+    """
+    quote = (
+        "The box plot indicates that the FCC algorithm has smaller and more evenly distributed "
+        "kinematic errors in each joint of the robotic arm, indicating superior tracking "
+        "performance."
+    )
+    rows = []
+    for j in range(len(stats["fcc"])):
+        at = {n: st[j] for n, st in stats.items()}
+        smaller = all(at["fcc"][k] <= min(b[k] for b in at.values())
+                      for k in ("iqr", "whisker_range"))  # fmt: skip
+        even = abs(at["fcc"]["skew"]) <= min(abs(b["skew"]) for b in at.values())
+        measured = (
+            "IQR " + ", ".join(f"{controller_label(n)} {num(b['iqr'])}" for n, b in at.items())
+            + " rad; whisker range "
+            + ", ".join(f"{controller_label(n)} {num(b['whisker_range'])}" for n, b in at.items())
+            + " rad; |quartile skewness| "
+            + ", ".join(f"{controller_label(n)} {abs(b['skew']):.3f}" for n, b in at.items())
+            + f": smaller {'yes' if smaller else 'no'}, more evenly {'yes' if even else 'no'}"
+        )
+        rows.append(_row(f"Fig. 14, joint {j + 1}: FCC's errors are the smallest (IQR and "
+                         "whisker range) and the most evenly distributed (most symmetric box)",
+                         quote, measured, smaller and even))  # fmt: skip
+    return rows

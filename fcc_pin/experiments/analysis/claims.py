@@ -18,12 +18,22 @@ import numpy as np
 
 from fcc_pin.experiments.analysis.boxplot_claims import boxplot_claims
 from fcc_pin.experiments.analysis.comparison import fcc_gains
-from fcc_pin.experiments.analysis.dynamics_claims import dynamics_claims, input_claims
+from fcc_pin.experiments.analysis.dynamics_claims import (
+    dynamics_claims,
+    input_claims,
+    transient_claims,
+)
 from fcc_pin.experiments.analysis.findings import (
     PAPER_TRIO,
     Claim,
     InputSmoothness,
     TdeStatistics,
+)
+from fcc_pin.experiments.analysis.number_claims import (
+    abstract_claim,
+    average_claims,
+    improvement_claims,
+    remark4_claims,
 )
 from fcc_pin.experiments.analysis.statistics import input_statistics, tde_statistics
 from fcc_pin.experiments.metrics import Metrics
@@ -33,8 +43,16 @@ from fcc_pin.text import controller_label, label_list, mean, num, pct, yes_no
 
 if TYPE_CHECKING:
     from fcc_pin.experiments.transient import Transients
+    from fcc_pin.loop.result import Result
 
-__all__ = ["FRICTION_SCENARIOS", "MAX_ERROR_FACTOR", "best_in_all", "claim_row", "claims_table"]
+__all__ = [
+    "ACCURATE_FRACTION",
+    "FRICTION_SCENARIOS",
+    "MAX_ERROR_FACTOR",
+    "best_in_all",
+    "claim_row",
+    "claims_table",
+]
 
 FRICTION_SCENARIOS: tuple[str, ...] = ("normal", "significant")
 """The scenarios with friction."""
@@ -78,22 +96,42 @@ def claims_table(
             when not given).
 
     Returns:
-        The claims in the paper's order.
+        The claims in the paper's order, one row per sub-part: consecutive rows with the
+        same section and quote are one sentence-level claim
+        (:func:`~fcc_pin.experiments.analysis.findings.claim_sentences`).
     """
     metrics = reproduction.metrics
     gains = fcc_gains(reproduction)
     smoothness = input_statistics(reproduction) if smoothness is None else smoothness
     tde = tde_statistics(reproduction) if tde is None else tde
+    jitter_fcc, jitter_ntsm, smooth_normal, smooth_significant = input_claims(smoothness)
+    best_normal, best_significant = _fcc_best_claims(metrics)
+    improvement = improvement_claims(gains)
     return (
-        *_no_friction_claim(metrics),
+        *abstract_claim(gains),
+        *_friction_worsens_tdc_claim(metrics),
         *_max_error_claim(reproduction),
-        *input_claims(smoothness),
-        *_fcc_best_claims(metrics),
+        *_no_friction_claim(metrics),
+        jitter_fcc,
+        jitter_ntsm,
+        *_under_friction_claims(metrics),
+        *improvement["none"],
+        *remark4_claims(reproduction),
+        *_accurate_tracking_claim(reproduction),
         *_fcc_beats_ntsm_claim(metrics),
+        smooth_normal,
+        best_normal,
+        *improvement["normal"],
+        smooth_significant,
         *_tdc_worst_claim(metrics),
+        best_significant,
+        *improvement["significant"],
+        *transient_claims(transients),
         *_growth_claims(gains),
-        *dynamics_claims(tde, list(reproduction.results), transients),
         *boxplot_claims(reproduction.results.get("significant", {})),
+        *dynamics_claims(tde, list(reproduction.results), transients),
+        *_efficiency_claim(),
+        *average_claims(gains),
     )
 
 
@@ -118,37 +156,160 @@ def _no_friction_claim(metrics: _ByScenario) -> list[Claim]:
 
 
 def _max_error_claim(reproduction: Reproduction) -> list[Claim]:
-    """§4.1: FCC's maximum errors without friction are ≈ 0.01 and 0.005 rad."""
+    """§4.1: FCC's maximum errors without friction are ≈ 0.01 and 0.005 rad.
+
+    The paper's Figs. 3, 7 and 11 draw whole runs, so the verdict is the whole run's;
+    the metrics window's maximum (MAV) is stated with its own verdict.
+    """
     paper = PAPER["fcc_max_error_rad"]["none"]
     claim = (
         "Without friction FCC's maximum errors are ≈ "
         + " and ".join(f"{p:g}" for p in paper)
-        + f" rad (joints 1, 2; ours within a factor {MAX_ERROR_FACTOR:g})"
+        + f" rad (joints 1, 2; ours within a factor {MAX_ERROR_FACTOR:g}; over the whole run, "
+        "as Figs. 3/7/11 draw)"
     )
     quote = (
         "The FCC achieves maximum tracking errors of approximately 0.01 rad and 0.005 rad "
         "for joint 1 and joint 2, respectively."
     )
-    result = reproduction.results.get("none", {}).get("fcc")
+    by = reproduction.results.get("none", {})
+    result = by.get("fcc")
     if result is None:
         return [claim_row(claim, "4.1", quote, "FCC in `none` not run", None)]
-    ours = np.max(np.abs(result.error), axis=0)[: len(paper)]
-    ratios = [o / p for o, p in zip(ours, paper, strict=True)]
-    mav = reproduction.metrics["none"]["fcc"].MAV
-    measured = (
-        "max |e| over the run: "
-        + ", ".join(
-            f"joint {j + 1} {num(o)} rad ({r:.2f}× the paper's)"
-            for j, (o, r) in enumerate(zip(ours, ratios, strict=True))
+    n = len(paper)
+
+    def within(values: Sequence[float]) -> bool:
+        return all(1 / MAX_ERROR_FACTOR <= v / p <= MAX_ERROR_FACTOR
+                   for v, p in zip(values, paper, strict=True))  # fmt: skip
+
+    def describe(values: Sequence[float]) -> str:
+        return ", ".join(f"joint {j + 1} {num(v)} rad ({v / p:.2f}×)"
+                         for j, (v, p) in enumerate(zip(values, paper, strict=True)))  # fmt: skip
+
+    whole = np.max(np.abs(result.error), axis=0)[:n]
+    at = [float(result.t[k]) for k in np.argmax(np.abs(result.error), axis=0)[:n]]
+    mav = list(reproduction.metrics["none"]["fcc"].MAV[:n])
+    parts = [
+        f"whole run: {describe(whole)}, reached at t = "
+        + ", ".join(f"{x:.3f}" for x in at)
+        + f" s, in the start transient: {yes_no(within(whole))}"
+    ]
+    tdc = by.get("tdc")
+    if tdc is not None:
+        t_at = [float(tdc.t[k]) for k in np.argmax(np.abs(tdc.error), axis=0)[:n]]
+        parts.append(
+            "TDC has the same start transient (max "
+            + ", ".join(num(x) for x in np.max(np.abs(tdc.error), axis=0)[:n])
+            + " rad at t = " + ", ".join(f"{x:.3f}" for x in t_at) + " s)"
         )
-        + ", reached at t = "
-        + ", ".join(f"{result.t[k]:.3f}" for k in np.argmax(np.abs(result.error), axis=0)[:2])
-        + " s (over the metrics window, MAV "
-        + ", ".join(num(x) for x in mav[: len(paper)])
-        + " rad)"
+    parts += [
+        "it depends on the initial history the paper does not state (ours: "
+        f"{_history_text(result)})",
+        f"metrics window (MAV): {describe(mav)}: {yes_no(within(mav))}",
+        "the verdict is the whole run's, the reading the paper's error figures support",
+    ]
+    return [claim_row(claim, "4.1", quote, "; ".join(parts), within(whole))]
+
+
+def _history_text(result: Result) -> str:
+    """The run's start: its initial state and the TDE history at t = 0."""
+    mode = result.config.initial.mode
+    start = "on the reference" if mode == "reference" else f"`{mode}`"
+    return f"start {start}, u(−L) = 0, θ̈(−L) = 0"
+
+
+def _friction_worsens_tdc_claim(metrics: _ByScenario) -> list[Claim]:
+    """Remark 1 (§2.2): friction makes TDE err and TDC's tracking errors larger."""
+    quote = "This, in turn, leads to larger tracking errors, as shown by Equation (15)."
+    claim = ("Friction makes TDC's tracking errors larger: its MAV, RMS and Var grow from "
+             "`none` to `normal` to `significant` on every joint")  # fmt: skip
+    order = [s for s in ("none", "normal", "significant") if "tdc" in metrics.get(s, {})]
+    if len(order) < 2:
+        return [claim_row(claim, "2.2", quote, "TDC not run in two friction levels", None)]
+    grows = {
+        f: all(np.all(np.asarray(getattr(metrics[b]["tdc"], f))
+                      > np.asarray(getattr(metrics[a]["tdc"], f)))
+               for a, b in zip(order, order[1:], strict=False))
+        for f in ("MAV", "RMS", "Var")
+    }  # fmt: skip
+    rms = "; ".join(f"`{s}` {', '.join(num(x) for x in metrics[s]['tdc'].RMS)}" for s in order)
+    measured = (", ".join(f"{f} grows: {yes_no(v)}" for f, v in grows.items())
+                + f" (TDC's RMS {rms} rad)")  # fmt: skip
+    return [claim_row(claim, "2.2", quote, measured, all(grows.values()))]
+
+
+def _under_friction_claims(metrics: _ByScenario) -> list[Claim]:
+    """§4.1: in contrast to TDC and NTSM, FCC tracks excellently under friction."""
+    quote = (
+        "In contrast to the TDC and NTSM algorithms, the FCC not only eliminates uncertainties "
+        "but also achieves excellent tracking performance in the presence of frictional force "
+        "interference."
     )
-    holds = all(1 / MAX_ERROR_FACTOR <= r <= MAX_ERROR_FACTOR for r in ratios)
-    return [claim_row(claim, "4.1", quote, measured, holds)]
+    rows = []
+    for other in ("tdc", "ntsm"):
+        label = controller_label(other)
+        claim = (f"Under friction (`normal`, `significant`) FCC tracks better than {label}: "
+                 "smaller MAV, RMS and Var on every joint")  # fmt: skip
+        scen = [s for s in FRICTION_SCENARIOS
+                if "fcc" in metrics.get(s, {}) and other in metrics.get(s, {})]  # fmt: skip
+        if not scen:
+            rows.append(claim_row(claim, "4.1", quote, f"FCC and {label} not run", None))
+            continue
+        parts, ok = [], True
+        for s in scen:
+            by = metrics[s]
+            ratio = {f: np.asarray(getattr(by["fcc"], f)) / np.asarray(getattr(by[other], f))
+                     for f in ("MAV", "RMS", "Var")}  # fmt: skip
+            ok &= all(bool(np.all(r < 1)) for r in ratio.values())
+            parts.append(f"`{s}` FCC / {label}: " + "; ".join(
+                f"{f} {', '.join(f'{x:.2f}' for x in r)}" for f, r in ratio.items()))
+        rows.append(claim_row(claim, "4.1", quote, " · ".join(parts), bool(ok)))
+    return rows
+
+
+ACCURATE_FRACTION = 0.01
+"""FCC "can accurately track" when its max |e| over the metrics window is at most this
+fraction of the reference amplitude (our threshold; the paper gives none)."""
+
+
+def _accurate_tracking_claim(reproduction: Reproduction) -> list[Claim]:
+    """§4.2 (Fig. 6): FCC accurately tracks the desired trajectory under normal friction."""
+    quote = (
+        "The simulation results presented in Figure 6 demonstrate that the FCC can accurately "
+        "track the desired motion trajectory of the load."
+    )
+    claim = (f"`normal`: FCC tracks accurately: max |e| over the metrics window ≤ "
+             f"{ACCURATE_FRACTION:.0%} of the reference amplitude, every joint")  # fmt: skip
+    result = reproduction.results.get("normal", {}).get("fcc")
+    if result is None:
+        return [claim_row(claim, "4.2", quote, "FCC in `normal` not run", None)]
+    amp = np.abs(np.broadcast_to(np.asarray(result.config.trajectory.amplitude, dtype=float),
+                                 (result.n_joints,)))  # fmt: skip
+    mav = np.asarray(reproduction.metrics["normal"]["fcc"].MAV)
+    whole = np.max(np.abs(result.error), axis=0)
+    measured = (
+        "max |e| / amplitude over the window "
+        + ", ".join(f"{x:.3%}" for x in mav / amp)
+        + "; over the whole run (start transient included) "
+        + ", ".join(f"{x:.3%}" for x in whole / amp)
+    )
+    return [claim_row(claim, "4.2", quote, measured, bool(np.all(mav <= ACCURATE_FRACTION * amp)))]
+
+
+def _efficiency_claim() -> list[Claim]:
+    """§5: "high efficiency": the paper defines no measure of it, so it is not testable."""
+    quote = (
+        "Numerical experiments demonstrate that the proposed friction compensation control "
+        "algorithm has fast convergence, high efficiency, and strong anti-interference "
+        "capability, and achieves excellent position-tracking performance even under a large "
+        "amount of nonlinear interference."
+    )
+    return [claim_row(
+        "FCC has high efficiency", "5", quote,
+        "not testable: the paper names no measure of efficiency and reports no computation "
+        "time; its convergence and anti-interference parts are the §4.3 and §5 rows above",
+        None,
+    )]  # fmt: skip
 
 
 def best_in_all(by: Mapping[str, Metrics], names: Sequence[str], who: str) -> bool | None:

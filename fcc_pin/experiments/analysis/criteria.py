@@ -1,9 +1,10 @@
 """Our reproduction criteria: checks we set ourselves, not claims of the paper.
 
 The paper compares three controllers (TDC, NTSM, FCC) and never ran IVF, FLS, CTC or a
-tuned FCC, nor does it say how close a reproduction should come. These criteria are ours
-and are kept apart from :mod:`~fcc_pin.experiments.analysis.claims`; the report's summary
-counts only the paper's claims.
+tuned FCC. These criteria are ours and are kept apart from
+:mod:`~fcc_pin.experiments.analysis.claims`; the report's summary counts only the paper's
+claims. The paper's improvement percentages are claims of the paper (its §4.1–4.3
+sentences), judged there within ±:data:`CLOSE_PP` percentage points.
 """
 
 from __future__ import annotations
@@ -11,17 +12,13 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from fcc_pin.experiments.analysis.claims import FRICTION_SCENARIOS, best_in_all
-from fcc_pin.experiments.analysis.comparison import fcc_gains, orderings
-from fcc_pin.experiments.analysis.findings import Criterion
+from fcc_pin.experiments.analysis.comparison import orderings
+from fcc_pin.experiments.analysis.findings import CLOSE_PP, Criterion
 from fcc_pin.experiments.metrics import Metrics
-from fcc_pin.experiments.paper import PAPER
 from fcc_pin.experiments.reproduce import Reproduction
 from fcc_pin.text import controller_label, controller_order, label_list, yes_no
 
 __all__ = ["CLOSE_PP", "criteria_table"]
-
-CLOSE_PP = 5.0
-"""Our improvement is "close to the paper's" within this many percentage points."""
 
 _ByScenario = Mapping[str, Mapping[str, Metrics]]
 
@@ -43,7 +40,6 @@ def criteria_table(reproduction: Reproduction) -> tuple[Criterion, ...]:
     return (
         *_fcc_best_of_all(metrics),
         *_tuned_fcc(metrics),
-        *_percentages(fcc_gains(reproduction)),
     )
 
 
@@ -87,27 +83,5 @@ def _tuned_fcc(metrics: _ByScenario) -> list[Criterion]:
             "mean RMS and Var of all controllers we run",
             "; ".join(parts),
             all(verdicts),
-        )
-    ]
-
-
-def _percentages(gains: Mapping[str, list[float]]) -> list[Criterion]:
-    """Our improvement percentages within ±:data:`CLOSE_PP` of the paper's."""
-    close, total, diffs = 0, 0, []
-    for s, ref in PAPER["improvement_var_pct"].items():
-        for j, p in enumerate(ref):
-            if s in gains and p is not None:
-                total += 1
-                d = gains[s][j] - p
-                diffs.append(d)
-                close += abs(d) <= CLOSE_PP
-    if not total:
-        return []
-    return [
-        _row(
-            f"FCC's variance improvements over TDC within ±{CLOSE_PP:g} percentage points of "
-            "the paper's (§4.1–4.3)",
-            f"{close}/{total} within; ours − paper from {min(diffs):+.2f} to {max(diffs):+.2f} pp",
-            close == total,
         )
     ]

@@ -1,5 +1,10 @@
 """The paper's claims on transients, convergence, TDE errors and control inputs, checked.
 
+§5's sentence "effectively suppresses TDE errors and provides a faster convergence rate"
+is one claim: its sub-parts are the TDE error (FCC's δ against TDC's δ) and the
+convergence from each start. The transient rows also say where NTSM and FCC are clipped
+at the effort limit from rest and that FCC's periodic steady state depends on the start.
+
 The paper states these without a measurement; the definitions are ours and are stated
 with every row: the transient and convergence metrics of
 :mod:`fcc_pin.experiments.transient`, the TDE error δ of eq. 14 from
@@ -28,7 +33,14 @@ from fcc_pin.text import controller_label, num
 if TYPE_CHECKING:
     from fcc_pin.experiments.transient import Transients
 
-__all__ = ["dynamics_claims", "input_claims"]
+__all__ = [
+    "CONCLUSION_QUOTE",
+    "TRANSIENT_QUOTE",
+    "dynamics_claims",
+    "input_claims",
+    "steady_state_text",
+    "transient_claims",
+]
 
 _Smoothness = Mapping[tuple[str, str], InputSmoothness]
 _Tde = Mapping[tuple[str, str], TdeStatistics]
@@ -80,7 +92,7 @@ def input_claims(smoothness: _Smoothness) -> list[Claim]:
                    "Figure 4 demonstrates that there is no jitter in the control inputs of the "
                    "two joints.", False),
         _input_row(res, "none", ("ntsm",),
-                   f"`none`: NTSM avoids control jitter ({smooth})", "4.1",
+                   f"`none`: NTSM is “avoiding control jitter” ({smooth})", "4.1",
                    "the NTSM algorithm achieves high-precision tracking while also avoiding "
                    "control jitter.", False),
         _input_row(res, "normal", ("fcc",),
@@ -93,20 +105,38 @@ def input_claims(smoothness: _Smoothness) -> list[Claim]:
     ]  # fmt: skip
 
 
+def _clip_text(transients: Transients, start: str, scenario: str) -> str:
+    """Where NTSM and FCC are clipped at the effort limit in one transient run."""
+    parts = []
+    for n in ("ntsm", "fcc"):
+        r = transients.results.get((start, scenario, n))
+        if r is None:
+            continue
+        hit = np.flatnonzero(np.any(r.u != r.u_cmd, axis=1))
+        parts.append(f"{controller_label(n)} " + (
+            f"{hit.size} samples, the last at t = {r.t[hit[-1]]:.3f} s" if hit.size
+            else "none"))  # fmt: skip
+    return "; ".join(parts)
+
+
+def steady_state_text(transients: Transients, scenario: str, name: str = "fcc") -> str:
+    """``name``'s last-cycle RMS (mean of joints) from every start: its steady state."""
+    m = transients.metrics
+    vals = {st: float(m[(st, scenario, name)].cycle_rms[-1].mean())
+            for st in transients.starts() if (st, scenario, name) in m}  # fmt: skip
+    return ", ".join(f"`{st}` {num(v)}" for st, v in vals.items()) + " rad"
+
+
 def _best_transient(transients: Transients) -> Claim:
     """§4.3: FCC has the smallest first-cycle peak and settling time (significant friction)."""
     claim = (
         "`significant`: FCC has the best transient of the three (smallest first-cycle peak "
         f"|e| from rest, shortest settling into |e| ≤ {BAND_RAD:g} rad from rest and offset)"
     )
-    quote = (
-        "the proposed FCC delivers the best tracking performance in both transient and "
-        "steady-state aspects."
-    )
     m = transients.metrics
     keys = [(st, "significant", n) for st in ("rest", "offset") for n in PAPER_TRIO]
     if not all(k in m for k in keys):
-        return _row(claim, "4.3", quote, "rest and offset starts not run", None)
+        return _row(claim, "4.3", TRANSIENT_QUOTE, "rest and offset starts not run", None)
     peak = {n: m[("rest", "significant", n)].peak_first_cycle for n in PAPER_TRIO}
     ok = all(np.all(peak["fcc"] <= peak[n]) for n in PAPER_TRIO)
     parts = [
@@ -125,7 +155,26 @@ def _best_transient(transients: Transients) -> Claim:
                 f"{controller_label(n)} {', '.join(_seconds(x) for x in ts[n])}" for n in PAPER_TRIO
             )
         )
-    return _row(claim, "4.3", quote, " · ".join(parts), bool(ok))  # fmt: skip
+    parts.append("clipped at the effort limit from rest: "
+                 + _clip_text(transients, "rest", "significant"))
+    parts.append("FCC's steady state depends on the start (last-cycle RMS "
+                 + steady_state_text(transients, "significant") + "; TDC's "
+                 + steady_state_text(transients, "significant", "tdc") + ")")
+    return _row(claim, "4.3", TRANSIENT_QUOTE, " · ".join(parts), bool(ok))  # fmt: skip
+
+
+TRANSIENT_QUOTE = (
+    "the proposed FCC delivers the best tracking performance in both transient and "
+    "steady-state aspects."
+)
+"""§4.3's sentence on the transient."""
+
+CONCLUSION_QUOTE = (
+    "Compared to existing TDC methods, the proposed method effectively suppresses TDE errors "
+    "and provides a faster convergence rate."
+)
+"""§5's sentence on the TDE error and the convergence rate (one claim, its sub-parts the
+TDE error and the convergence from each start)."""
 
 
 def _seconds(x: float) -> str:
@@ -135,11 +184,6 @@ def _seconds(x: float) -> str:
 
 def _convergence_rows(transients: Transients) -> list[Claim]:
     """§4.3 and §5: FCC converges faster than TDC, one row per start."""
-    quote = (
-        "the proposed method effectively suppresses TDE errors and provides a faster "
-        "convergence rate (§5); the FCC ... has ... faster convergence rate of the AFLS "
-        "algorithm (§4.3)"
-    )
     rows = []
     for start in transients.starts():
         scen = [s for s in transients.scenarios() if
@@ -151,56 +195,77 @@ def _convergence_rows(transients: Transients) -> list[Claim]:
             ok &= bool(np.all(tf < tt))
             parts.append(f"`{s}`: FCC {', '.join(_seconds(x) for x in tf)} vs TDC "
                          f"{', '.join(_seconds(x) for x in tt)}")  # fmt: skip
+        if start == "rest" and scen:
+            clips = "; ".join(f"`{s}` {_clip_text(transients, start, s)}" for s in scen)
+            parts.append(f"clipped at the effort limit: {clips}")
+        if scen:
+            parts.append("FCC's own steady state (last-cycle RMS, mean of joints) from each "
+                         f"start, `{scen[-1]}`: {steady_state_text(transients, scen[-1])}")
         rows.append(_row(
             f"Start `{start}`: FCC converges faster than TDC (time to stay within "
             f"{CONVERGENCE_FRACTION:.0%} of the largest deviation from its own periodic "
-            "steady state, every scenario and joint)",
-            "4.3, 5", quote, "; ".join(parts) if parts else "not run",
+            "steady state, every scenario and joint; also §4.3: “faster convergence rate of "
+            "the AFLS algorithm”)",
+            "5", CONCLUSION_QUOTE, "; ".join(parts) if parts else "not run",
             bool(ok) if parts else None))  # fmt: skip
     return rows
 
 
 def _tde_row(tde: _Tde, scenarios: list[str]) -> Claim:
-    """§5: FCC suppresses TDE errors: RMS(δ − f) of FCC < RMS(δ) of TDC, every case."""
+    """§5: FCC suppresses the TDE error: FCC's δ has a smaller RMS than TDC's δ, every case.
+
+    The residual δ − f equals ë + (k1+k2)ė + k1k2e (eq. 20): FCC's error dynamics, i.e.
+    its tracking error restated, not its TDE error; it is reported, not judged.
+    """
     claim = (
-        "FCC suppresses the TDE error: the residual δ − f that drives its error dynamics "
-        "(eq. 20) has a smaller RMS than TDC's δ (eq. 15), every scenario and joint"
-    )
-    quote = (
-        "Compared to existing TDC methods, the proposed method effectively suppresses TDE errors"
+        "FCC suppresses the TDE error: FCC's δ (eq. 14) has a smaller RMS than TDC's δ, every "
+        "scenario and joint"
     )
     parts, ok = [], True
     for s in scenarios:
         if (s, "fcc") not in tde or (s, "tdc") not in tde:
             continue
         f, t = tde[(s, "fcc")], tde[(s, "tdc")]
-        ok &= bool(np.all(f.rms_residual < t.rms_delta))
+        ok &= bool(np.all(f.rms_delta < t.rms_delta))
         parts.append(
-            f"`{s}`: RMS δ−f FCC {', '.join(num(x, 3) for x in f.rms_residual)} vs δ TDC "
-            f"{', '.join(num(x, 3) for x in t.rms_delta)} rad/s² (FCC's own δ "
-            f"{', '.join(num(x, 3) for x in f.rms_delta)})"
+            f"`{s}`: RMS δ FCC {', '.join(num(x, 3) for x in f.rms_delta)} vs TDC "
+            f"{', '.join(num(x, 3) for x in t.rms_delta)} rad/s² "
+            f"({', '.join(f'{r:.2f}' for r in f.rms_delta / t.rms_delta)}×)"
         )
-    return _row(claim, "5", quote, "; ".join(parts) or "not run", bool(ok) if parts else None)
+    if parts:
+        parts.append(
+            "the residual δ − f = ë + (k1+k2)ė + k1k2e (eq. 20) is FCC's error dynamics, its "
+            "tracking error restated, not a TDE error: RMS "
+            + "; ".join(f"`{s}` {', '.join(num(x, 3) for x in tde[(s, 'fcc')].rms_residual)}"
+                        for s in scenarios if (s, "fcc") in tde and (s, "tdc") in tde)
+            + " rad/s² (not judged)"
+        )  # fmt: skip
+    return _row(claim, "5", CONCLUSION_QUOTE, "; ".join(parts) or "not run",
+                bool(ok) if parts else None)  # fmt: skip
+
+
+def transient_claims(transients: Transients | None) -> list[Claim]:
+    """§4.3: FCC has the best transient (one row; "not testable" without transients)."""
+    if transients is None:
+        return [_row("FCC has the best transient of the three", "4.3", TRANSIENT_QUOTE,
+                     "transients not run", None)]  # fmt: skip
+    return [_best_transient(transients)]
 
 
 def dynamics_claims(
     tde: _Tde, scenarios: list[str], transients: Transients | None
 ) -> list[Claim]:
-    """The transient (§4.3), convergence (§4.3, §5) and TDE-error (§5) claims.
+    """§5's sentence: the TDE error and the convergence from each start (its sub-parts).
 
     Args:
         tde: Per ``(scenario, controller)``, from
             :func:`~fcc_pin.experiments.analysis.statistics.tde_statistics`.
         scenarios: The reproduction's scenarios, in its order.
-        transients: Its transient runs; ``None`` makes those claims "not testable".
+        transients: Its transient runs; ``None`` makes the convergence "not testable".
     """
     if transients is None:
-        rows = [
-            _row("FCC has the best transient of the three", "4.3",
-                 "in both transient and steady-state aspects", "transients not run", None),
-            _row("FCC converges faster than TDC", "4.3, 5", "a faster convergence rate",
-                 "transients not run", None),
-        ]  # fmt: skip
+        rows = [_row("FCC converges faster than TDC", "5", CONCLUSION_QUOTE,
+                     "transients not run", None)]  # fmt: skip
     else:
-        rows = [_best_transient(transients), *_convergence_rows(transients)]
-    return [*rows, _tde_row(tde, scenarios)]
+        rows = _convergence_rows(transients)
+    return [_tde_row(tde, scenarios), *rows]

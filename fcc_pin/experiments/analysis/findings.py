@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fcc_pin.experiments.metrics import Metrics
+from fcc_pin.experiments.metrics import Metrics, window_slice
 from fcc_pin.experiments.paper import PAPER, SCENARIOS, VARIANTS
 from fcc_pin.experiments.reproduce import Reproduction
 from fcc_pin.experiments.robustness import Robustness
@@ -53,7 +53,9 @@ __all__ = [
     "SCENARIO_LEVELS",
     "SMOOTH_TV_LIMIT",
     "VARIANTS",
+    "CLOSE_PP",
     "Claim",
+    "ClaimSentence",
     "Criterion",
     "Findings",
     "InputSmoothness",
@@ -70,6 +72,8 @@ __all__ = [
     "Transients",
     "VarArgument",
     "VarReading",
+    "claim_sentences",
+    "window_slice",
 ]
 
 PAPER_TRIO: tuple[str, ...] = ("tdc", "ntsm", "fcc")
@@ -80,6 +84,9 @@ SMOOTH_TV_LIMIT = 2.0
 
 PEAK_LIMIT = 1.1
 """An input is constrained when max|u| ≤ this × the ideal torque's and nothing is clipped."""
+
+CLOSE_PP = 5.0
+"""A published percentage is reproduced when ours is within this many percentage points."""
 
 PAPER_SAMPLES = 20_000
 """The paper's sample count (§4.4), an upper bound on the samples of its metrics window."""
@@ -102,6 +109,45 @@ class Claim:
     quote: str
     measured: str
     holds: bool | None
+
+
+@dataclass(frozen=True)
+class ClaimSentence:
+    """One quoted sentence of the paper: the unit the report counts claims in.
+
+    Consecutive :class:`Claim` rows with the same section and quote are the sub-parts
+    of one sentence (e.g. one row per joint or per start).
+
+    Attributes:
+        number: Its position in the claims table, from 1.
+        where: The paper's section.
+        quote: The paper's words.
+        parts: Its sub-parts, in table order.
+    """
+
+    number: int
+    where: str
+    quote: str
+    parts: tuple[Claim, ...]
+
+    @property
+    def holds(self) -> bool | None:
+        """``None`` when no sub-part could be tested, else whether every tested one holds."""
+        tested = [c.holds for c in self.parts if c.holds is not None]
+        return all(tested) if tested else None
+
+
+def claim_sentences(claims: tuple[Claim, ...]) -> tuple[ClaimSentence, ...]:
+    """Group consecutive rows with the same section and quote into numbered sentences."""
+    groups: list[list[Claim]] = []
+    for c in claims:
+        if groups and (groups[-1][0].where, groups[-1][0].quote) == (c.where, c.quote):
+            groups[-1].append(c)
+        else:
+            groups.append([c])
+    return tuple(
+        ClaimSentence(i + 1, g[0].where, g[0].quote, tuple(g)) for i, g in enumerate(groups)
+    )
 
 
 @dataclass(frozen=True)
@@ -246,6 +292,9 @@ class VarArgument:
             (its metrics and its series).
         ours_mav_in_sd: Our MAV over the window in σ.
         ours_max_in_sd: Our max |e| over the whole run in σ.
+        rest_max_over_rms: Over FCC's runs started at rest (every scenario and joint),
+            the smallest and largest max |e| over the whole run in units of the last
+            cycle's RMS; ``None`` without transient runs.
     """
 
     var_tdc: float
@@ -262,6 +311,7 @@ class VarArgument:
     ours_sd: float | None = None
     ours_mav_in_sd: float | None = None
     ours_max_in_sd: float | None = None
+    rest_max_over_rms: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -343,6 +393,21 @@ class Findings:
     def holding_claims(self) -> int:
         """How many tested claims hold."""
         return sum(1 for c in self.tested_claims if c.holds)
+
+    @property
+    def sentences(self) -> tuple[ClaimSentence, ...]:
+        """The claims counted one way: one per quoted sentence, its rows the sub-parts."""
+        return claim_sentences(self.claims)
+
+    @property
+    def tested_sentences(self) -> tuple[ClaimSentence, ...]:
+        """The sentences with at least one tested sub-part."""
+        return tuple(s for s in self.sentences if s.holds is not None)
+
+    @property
+    def holding_sentences(self) -> int:
+        """How many tested sentences hold (every tested sub-part holds)."""
+        return sum(1 for s in self.tested_sentences if s.holds)
 
     @property
     def tested_criteria(self) -> tuple[Criterion, ...]:

@@ -56,6 +56,17 @@ def transient_sentences(transients: Transients) -> tuple[str, ...]:
         if clipped
         else "No transient run was clipped at the effort limit."
     )
+    steady = []
+    for scenario in transients.scenarios():
+        last = {st: transients.metrics[(st, scenario, "fcc")].cycle_rms[-1].mean()
+                for st in transients.starts() if (st, scenario, "fcc") in transients.metrics}
+        if len(last) > 1:
+            lo, hi = min(last.values()), max(last.values())
+            steady.append(f"`{scenario}` {hi / lo:.2f}×" if lo > 0 else f"`{scenario}` —")
+    if steady:
+        out.append("FCC's periodic steady state depends on the start: its last-cycle RMS "
+                   "(mean of joints) differs between starts by " + ", ".join(steady)
+                   + " (largest / smallest).")
     return tuple(out)
 
 
@@ -85,8 +96,9 @@ def tde_sentences(
             if larger > len(own) / 2
             else "."
         ),
-        f"What FCC suppresses is the effect of δ: f follows δ, and the residual δ − f has "
-        f"{min(residual):.1f}× to {max(residual):.1f}× less RMS than TDC's δ.",
+        f"The residual δ − f has {min(residual):.1f}× to {max(residual):.1f}× less RMS than "
+        "TDC's δ, but it equals ë + (k1+k2)ė + k1k2e (eq. 20): it is FCC's error dynamics, "
+        "i.e. its smaller tracking error restated, not a smaller TDE error.",
     )
 
 

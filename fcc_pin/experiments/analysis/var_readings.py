@@ -1,15 +1,19 @@
 """The paper's two definitions of "Var": FCC's improvement under both, and which one fits.
 
 §4 defines the indices as "the maximum value, mean value, and standard deviation of the
-tracking error ... marked as MAV, RMS, and Var"; Remark 4 says "variance" and bases
-every improvement on it. We compute Var as the population variance (rad²), as Remark 4
-says. :func:`var_readings` gives FCC's improvement over TDC under both readings;
-:func:`var_argument` tests the readings against the paper's own numbers: its Remark-4
-variances and its FCC maximum error of ≈ 0.01 rad (§4.1).
+tracking error ... marked as MAV, RMS, and Var"; everywhere else the paper's text says
+variance: Remark 4, and the three sentences that state the improvements ("The variance
+data in Figure 5", "Based on the variance shown in Figure 9", "according to the variance
+shown in Figure 9" in §4.3, meant to be Fig. 13). We compute Var as the population
+variance (rad²), on that text. :func:`var_readings` gives FCC's improvement over TDC
+under both readings; :func:`var_argument` holds the paper's numbers for the report's
+side argument.
 
-The test is Samuelson's inequality: for any N samples, max|e − ē| ≤ σ·√(N − 1). The
-paper has at most 20,000 samples (§4.4), so if its Var were a standard deviation σ, no
-error in the window could stray more than σ·√19,999 from its mean.
+That side argument is Samuelson's inequality: N samples with standard deviation σ
+stray at most σ·√(N − 1) from their mean. It would exclude the σ reading only if the
+paper's 0.01-rad maximum lay inside its metrics window; the paper's error figures draw
+whole runs, and runs started at rest reach hundreds of last-cycle RMS in their start
+transient (:attr:`~.findings.VarArgument.rest_max_over_rms`), so it decides nothing.
 """
 
 from __future__ import annotations
@@ -18,11 +22,22 @@ import math
 
 import numpy as np
 
-from fcc_pin.experiments.analysis.findings import PAPER_SAMPLES, VarArgument, VarReading
+from fcc_pin.experiments.analysis.findings import (
+    PAPER_SAMPLES,
+    VarArgument,
+    VarReading,
+)
 from fcc_pin.experiments.paper import PAPER
 from fcc_pin.experiments.reproduce import Reproduction
+from fcc_pin.experiments.transient import Transients
 
-__all__ = ["samuelson_bound", "std_improvement", "var_argument", "var_readings"]
+__all__ = [
+    "rest_max_over_rms",
+    "samuelson_bound",
+    "std_improvement",
+    "var_argument",
+    "var_readings",
+]
 
 
 def std_improvement(var_tdc: float, var_x: float) -> float:
@@ -51,8 +66,33 @@ def var_readings(reproduction: Reproduction) -> tuple[VarReading, ...]:
     return tuple(rows)
 
 
-def var_argument(reproduction: Reproduction) -> VarArgument:
-    """The paper's joint-1 numbers without friction against both readings, ours for scale."""
+def rest_max_over_rms(transients: Transients | None) -> tuple[float, float] | None:
+    """Smallest and largest max|e| (whole run) over the last cycle's RMS, FCC from rest.
+
+    FCC's, as the paper's 0.01-rad maximum is FCC's; every scenario and joint; ``None``
+    without such runs.
+    """
+    if transients is None:
+        return None
+    ratios = []
+    for (start, _s, n), r in transients.results.items():
+        m = transients.metrics.get((start, _s, n))
+        if start != "rest" or n != "fcc" or m is None or m.cycle_rms.shape[0] < 1:
+            continue
+        last = m.cycle_rms[-1]
+        peak = np.max(np.abs(r.error), axis=0)
+        ratios += [float(p / q) for p, q in zip(peak, last, strict=True) if q > 0]
+    return (min(ratios), max(ratios)) if ratios else None
+
+
+def var_argument(reproduction: Reproduction, transients: Transients | None = None) -> VarArgument:
+    """The paper's joint-1 numbers without friction against both readings, ours for scale.
+
+    Args:
+        reproduction: The paper's runs (ours for scale).
+        transients: The transient runs; those from rest give
+            :attr:`~.findings.VarArgument.rest_max_over_rms`.
+    """
     var_tdc, var_fcc = PAPER["var"]["none"]["tdc"][0], PAPER["var"]["none"]["fcc"][0]
     max_fcc = PAPER["fcc_max_error_rad"]["none"][0]
     sd_as_var = math.sqrt(var_fcc)
@@ -80,4 +120,5 @@ def var_argument(reproduction: Reproduction) -> VarArgument:
         offset_needed=max_fcc - bound,
         paper_improvement_pct=(var_tdc - var_fcc) / var_tdc * 100,
         **ours,
+        rest_max_over_rms=rest_max_over_rms(transients),
     )

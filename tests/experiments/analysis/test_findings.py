@@ -17,8 +17,9 @@ from hypothesis import strategies as st
 from fcc_pin.config import load_config
 from fcc_pin.experiments.analysis.claims import claims_table
 from fcc_pin.experiments.analysis.comparison import fcc_gains, orderings, paper_comparison
-from fcc_pin.experiments.analysis.criteria import CLOSE_PP, criteria_table
+from fcc_pin.experiments.analysis.criteria import criteria_table
 from fcc_pin.experiments.analysis.findings import (
+    CLOSE_PP,
     PAPER,
     PAPER_SAMPLES,
     PEAK_LIMIT,
@@ -105,16 +106,21 @@ def test_gains_comparison_and_orderings_recomputed() -> None:
     assert rows["fcc_max_error_rad.none.j1"].ours is None  # needs the run's series
 
 
-def test_percentage_criterion_counts_the_cases_within_tolerance() -> None:
+def test_percentage_claims_judge_each_joint_within_tolerance() -> None:
     # TDC's factor k gives 100(1 − 1/k²) %; pick k so that `none` is within ±5 pp of the
     # paper's 86.198 / 71.286 on joint 1 only.
     k = 1 / math.sqrt(1 - 0.86198)
     rep = _reproduction({"none": {"tdc": k, "fcc": 1.0}})
-    crit = next(c for c in criteria_table(rep) if c.criterion.startswith("FCC's variance"))
+    claims = claims_table(rep, smoothness={}, tde={})
+    j1 = _claim(claims, "`none`: FCC improves TDC's variance by 86.198 % on joint 1")
+    j2 = _claim(claims, "`none`: FCC improves TDC's variance by 71.286 % on joint 2")
     # ours 86.198 % on both joints: joint 1 is 0 pp off, joint 2 is 14.912 pp > CLOSE_PP off
     assert 86.198 - 71.286 > CLOSE_PP
-    assert crit.holds is False
-    assert crit.measured == "1/2 within; ours − paper from +0.00 to +14.91 pp"
+    assert j1.holds is True and j2.holds is False
+    assert j2.measured == "ours 86.198 %, +14.91 pp from the paper's"
+    assert j1.quote == j2.quote and j1.where == "4.1"  # one sentence, two sub-parts
+    # the paper's percentages are its claims now, not one of our criteria
+    assert not any(c.criterion.startswith("FCC's variance") for c in criteria_table(rep))
 
 
 @given(st.floats(1e-9, 1e-3), st.floats(1e-3, 1.0))
