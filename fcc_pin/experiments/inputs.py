@@ -2,9 +2,9 @@
 
 The paper says FCC's input has "no jitter" (§4.1), is "both smooth and limited" (§4.2),
 that all three controllers' inputs remain "smooth and constrained" (§4.3) and that NTSM
-"avoids control jitter" (§4.1). It defines none of these. We compare each run's torque
-with the jitter-free torque that tracks the reference exactly, the inverse dynamics
-along it plus eq. 41's friction at the desired velocity:
+achieves high-precision tracking "while also avoiding control jitter" (§4.1). It defines
+none of these. We compare each run's torque with the jitter-free torque that tracks the
+reference exactly, the inverse dynamics along it plus eq. 41's friction at the desired velocity:
 
     u*(t) = RNEA(θ_d, θ̇_d, θ̈_d) + Fv·θ̇_d + Fc·sgn(θ̇_d)   (N·m).
 

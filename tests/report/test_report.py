@@ -561,7 +561,19 @@ def test_transient_metrics_and_claims_recomputed(transients8) -> None:  # noqa: 
                 for st in ("rest", "offset"))
         for n in trio for j in range(2)
     )  # fmt: skip
-    assert _claim(rows, "`significant`: FCC has the best transient").holds is best
+    row = _claim(rows, "`significant`: FCC has the best transient")
+    assert row.holds is best
+    # where NTSM and FCC are clipped from rest, and FCC's steady state per start
+    for n, label in (("ntsm", "NTSM"), ("fcc", "FCC")):
+        r = tr.results[("rest", "significant", n)]
+        hit = np.flatnonzero(np.any(r.u != r.u_cmd, axis=1))
+        expect = f"{label} {hit.size} samples, the last at t = {r.t[hit[-1]]:.3f} s" if hit.size \
+            else f"{label} none"
+        assert expect in row.measured
+    for start in ("reference", "rest", "offset"):
+        e = tr.results[(start, "significant", "fcc")].error
+        last = np.sqrt(np.mean(e[-int(round(4.0 / 1e-3)):] ** 2, axis=0)).mean()
+        assert f"`{start}` {last:.3e}" in row.measured
     for start in ("reference", "rest", "offset"):
         faster = all(times[(start, "significant", "fcc", j)][2]
                      < times[(start, "significant", "tdc", j)][2] for j in range(2))  # fmt: skip
@@ -584,6 +596,19 @@ def test_var_definition_both_readings(written: dict) -> None:
     bound = 1.875e-5 * np.sqrt(20_000 - 1)
     assert f"{bound:.3e}" in section  # Samuelson's bound on the std-dev reading
     assert f"{0.01 / np.sqrt(1.875e-5):.2f} σ" in section
+    # the text leads, in the paper's words; the bound is said not to decide
+    lead = section.split("| scenario |")[0]
+    for quote in ("“The variance data in Figure 5", "“Based on the variance shown in Figure 9",
+                  "“according to the variance shown in Figure 9”"):
+        assert quote in lead
+    assert "the numbers decide nothing; the text does" in section
+    tr = written["transients"]
+    ratios = []
+    for (start, _s, n), r in tr.results.items():
+        if start == "rest" and n == "fcc":
+            last = tr.metrics[(start, _s, n)].cycle_rms[-1]
+            ratios += list(np.max(np.abs(r.error), axis=0) / last)
+    assert f"FCC started at rest reaches {min(ratios):.0f}–{max(ratios):.0f}×" in section
 
 
 @pytest.mark.slow
@@ -595,6 +620,9 @@ def test_setup_and_wording_say_what_the_paper_says(written: dict) -> None:
     assert "Eq. 39's C is not an erratum in the paper's own terms" in md
     assert "an attribution and a tuning of ours" in md
     assert "our rule (MATLAB's default)" in md
+    assert "beyond 1.5·IQR of the box, over the metrics window" in md
+    # the default `sticking` integrator: set-valued Coulomb friction, not sgn(0) = 0
+    assert "λ ∈ Fc·Sgn(q̇) (joints can stick)" in md and "eq. 41, sgn(0) = 0" not in md
     assert "FCC < NTSM < TDC" not in md
     for name in ("transient_rest.png", "convergence.png", "tde_error.png"):
         assert f"(figures/{name})" in md

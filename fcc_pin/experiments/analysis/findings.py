@@ -325,7 +325,8 @@ class Findings:
         model_check: The model check; ``None`` when not run.
         substep_check: The sub-step check; ``None`` when not run.
         timings: Wall times (label → s) the header states.
-        claims: The paper's claims, in the paper's order.
+        claims: The paper's claims, in the paper's order, one row per sub-part; the
+            report counts them per quoted sentence (:attr:`sentences`).
         criteria: Our reproduction criteria.
         comparison: Every number the paper publishes next to ours.
         orderings: ``orderings[scenario][field]``: controllers by mean ``field`` over the
