@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 import warnings
@@ -246,13 +247,16 @@ def _cmd_identify(args: argparse.Namespace) -> int:
 def _cmd_tune(args: argparse.Namespace) -> int:
     from fcc_pin.experiments.sweep import ProgressBar
     from fcc_pin.experiments.tuning import DEFAULT_PATH, TuningProtocol, run_tuning, save_tuning
+    from fcc_pin.experiments.tuning.protocol import RUN_SECONDS
     from fcc_pin.experiments.tuning.summary import format_tuning
 
     protocol = TuningProtocol(budget=args.budget, sensings=tuple(args.sensing.split(",")),
                               controllers=tuple(args.controllers.split(",")))  # fmt: skip
     where = args.scheduler or f"{args.workers or 'all'} local workers"
+    minutes = protocol.n_runs() * RUN_SECONDS / 60 / max(1, args.workers or os.cpu_count() or 1)
     _progress(f"tune: {protocol.n_runs()} runs ({protocol.budget} parameter sets × "
-              f"{len(protocol.cases)} cases per controller and sensing) on {where}")  # fmt: skip
+              f"{len(protocol.cases)} cases per controller and sensing) on {where}, "
+              f"≈ {minutes:.0f} min at ≈ {RUN_SECONDS:g} s a run per worker")  # fmt: skip
     bar = ProgressBar()
     try:
         result = run_tuning(protocol, workers=args.workers, scheduler=args.scheduler,
@@ -266,9 +270,10 @@ def _cmd_tune(args: argparse.Namespace) -> int:
 
 
 def _cmd_verdicts(args: argparse.Namespace) -> int:
+    from fcc_pin.experiments.analysis.fair_verdicts import fair_verdicts
     from fcc_pin.experiments.sweep import ProgressBar
     from fcc_pin.experiments.tuning import DEFAULT_PATH, load_tuning
-    from fcc_pin.experiments.tuning.verdicts import format_verdicts, run_verdicts, save_verdicts
+    from fcc_pin.experiments.tuning.verdicts import run_verdicts, save_verdicts
     from fcc_pin.runs import Session
 
     tuning = load_tuning(args.tuned or DEFAULT_PATH)
@@ -279,7 +284,13 @@ def _cmd_verdicts(args: argparse.Namespace) -> int:
             data = run_verdicts(tuning, session=session, progress=bar)
     finally:
         bar.close()
-    print(format_verdicts(data))
+    judged = fair_verdicts(data, ())
+    mark = {True: "holds", False: "fails", None: "n/a"}
+    print(" | ".join(judged.labels) + " | claim")
+    for row in judged.rows:
+        print(" | ".join(f"{mark[h]:<5}" for h in row.holds) + f" | {row.claim}")
+    changed = [r.claim for r in judged.changed()]
+    print(f"{len(changed)} of {len(judged.rows)} verdicts change with tuning or sensing")
     print(f"wrote {save_verdicts(data, *([args.out] if args.out else []))}")
     _progress(f"verdicts in {time.perf_counter() - started:.0f} s")
     return 0
@@ -440,8 +451,8 @@ def build_parser() -> argparse.ArgumentParser:
     stab.set_defaults(func=_cmd_stability)
 
     tune = sub.add_parser("tune", help="tune every compared controller alike (issue 19)")
-    tune.add_argument("--budget", type=int, default=20,
-                      help="parameter sets per controller and sensing (default 20)")
+    tune.add_argument("--budget", type=int, default=40,
+                      help="parameter sets per controller and sensing (default 40)")
     tune.add_argument("--sensing", default="ideal,realistic",
                       help="sensing presets, comma-separated (default ideal,realistic)")
     tune.add_argument("--controllers", default="tdc,ntsm,fcc,ivf,fls",

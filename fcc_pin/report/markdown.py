@@ -79,6 +79,14 @@ def _header(findings: Findings) -> list[str]:
     ]
 
 
+_PAPER_PARAMETERS = (
+    "With the paper's parameters (FCC as published with our default η = 2000, the paper "
+    "states none; the baselines at our defaults, tuned for RMS on these very cases; ideal "
+    "sensing — not an equal-tuning comparison, see section 6.4)"
+)
+"""The label of every summary line that compares controllers on the default runs."""
+
+
 def _summary(findings: Findings) -> list[str]:
     """How many of the paper's testable claims hold (ours apart), and two discussion lines."""
     sentences = findings.sentences
@@ -91,11 +99,14 @@ def _summary(findings: Findings) -> list[str]:
         f"- {findings.holding_sentences}/{len(tested)} testable claims of the paper "
         "hold in our measurements (section 6.2; one claim per quoted sentence, holding when "
         f"every tested sub-part holds; {findings.holding_claims}/{len(parts)} tested sub-parts "
-        "hold)"
-        + (f"; {untested} could not be tested with the runs made." if untested else "."),
+        "hold)" + (f"; {untested} could not be tested with the runs made." if untested else "."),
         f"- {findings.holding_criteria}/{len(findings.tested_criteria)} of our own reproduction "
         "criteria hold (section 6.3; not the paper's claims, not counted above).",
-        *(f"- {d}" for d in findings.discussion[:2]),
+        *(
+            [f"- {_PAPER_PARAMETERS}: " + " ".join(findings.discussion[:2])]
+            if findings.discussion
+            else []
+        ),  # fmt: skip
         *verdicts_summary(findings),
         "",
     ]

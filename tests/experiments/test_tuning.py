@@ -28,16 +28,28 @@ from fcc_pin.experiments.tuning import (
     save_tuning,
     tuning_config,
 )
+from fcc_pin.experiments.tuning.bounds import (
+    CLIP_FRACTION,
+    CaseReference,
+    du_bound,
+    normalised_score,
+    sensing_noise,
+)
 from fcc_pin.experiments.tuning.protocol import (
     CHATTER_FACTOR,
-    CLIP_FRACTION,
     PROTOCOL_VERSION,
     choose,
     clip_limit,
     config_hash,
     controller_defaults,
 )
-from fcc_pin.experiments.tuning.space import ERROR_DYNAMICS, MBAR_RANGE
+from fcc_pin.experiments.tuning.space import (
+    ERROR_DYNAMICS,
+    MBAR_RANGE,
+    REFINE_WIDTH,
+    local_candidates,
+    stage_sizes,
+)
 from fcc_pin.runs import RunOutcome
 
 
@@ -109,30 +121,57 @@ def _outcome(rms, du, clipped=(0, 0)):
     return RunOutcome(m, saturation=tuple(clipped))
 
 
-def test_judge_scores_the_mean_rms_under_the_chattering_and_clipping_bounds():
-    # mean|du*| per joint of two cases; at most 5 and 2 clipped samples
-    ideal, limits = [[0.5, 0.25], [1.0, 0.5]], [5, 2]
-    ok = judge({"eta": 1.0}, [_outcome((1e-3, 1e-3), (5.0, 2.5), (2, 3)),
-                              _outcome((2e-3, 4e-3), (3.9, 0.2), (1, 1))], ideal, limits, 10.0)
+def _ref(rms, du, noise=(0.0, 0.0), limit=5):
+    return CaseReference(tuple(rms), tuple(du), {"ideal": (0.0, 0.0), "realistic": tuple(noise)},
+                         limit)  # fmt: skip
+
+
+def test_judge_scores_the_normalised_rms_under_the_chattering_and_clipping_bounds():
+    # two cases: reference RMS per joint, mean|du*| per joint, realistic noise mean|ã|
+    refs = [_ref((1e-3, 2e-3), (0.5, 0.25), (10.0, 20.0), 5),
+            _ref((1e-2, 1e-2), (1.0, 0.5), (10.0, 20.0), 2)]  # fmt: skip
+    ok = judge({"eta": 1.0, "mbar": 0.1}, [_outcome((1e-3, 1e-3), (1.5, 0.75), (2, 3)),
+                                          _outcome((2e-2, 4e-2), (1.17, 0.15), (1, 1))],
+               refs, "ideal", 3.0)  # fmt: skip
     assert ok.feasible and ok.why == ""
-    assert ok.score == pytest.approx((1e-3 + 1e-3 + 2e-3 + 4e-3) / 4, rel=1e-15)
-    assert ok.du_ratio == pytest.approx(10.0)  # 5.0/0.5 and 2.5/0.25 in case 1: at the bound
-    assert ok.clipped == (5, 2)
-    ref = _outcome((1e-3, 1e-3), (1.0, 0.5))
-    chatter = judge({}, [_outcome((1e-3, 1e-3), (1.0, 2.6)), ref], ideal, limits, 10.0)
-    assert not chatter.feasible and "chatter 10.40x" in chatter.why
-    clips = judge({}, [ref, _outcome((1e-3, 1e-3), (1.0, 0.5), (2, 1))], ideal, limits, 10.0)
+    # geometric mean of RMS / reference RMS over cases and joints: (1 · 0.5 · 2 · 4)^(1/4)
+    assert ok.score == pytest.approx(4.0**0.25, rel=1e-12)
+    assert ok.rms == pytest.approx((1e-3, 3e-2))
+    assert ok.du_ratio == pytest.approx(3.0)  # 1.5/0.5 and 0.75/0.25 in case 1: at the bound
+    assert ok.clipped == (5, 2) and ok.violation == pytest.approx(1.0)
+    # the same torques under realistic sensing: the bound adds M̄·mean|ã| = 1 and 2 N·m
+    noisy = judge({"mbar": 0.1}, [_outcome((1e-3, 1e-3), (4.5, 6.75)), _outcome((1e-2,) * 2,
+                                                                               (3.0, 1.5))],
+                  refs, "realistic", 3.0)  # fmt: skip
+    assert noisy.feasible and noisy.du_ratio == pytest.approx(3.0)  # 4.5/1.5, 6.75/2.25
+    assert du_bound(refs[0], "realistic", 0.1, 3.0) == pytest.approx((4.5, 6.75))
+    assert du_bound(refs[0], "ideal", 0.1, 3.0) == pytest.approx((1.5, 0.75))
+    base = _outcome((1e-3, 1e-3), (1.0, 0.5))
+    chatter = judge({}, [_outcome((1e-3, 1e-3), (1.0, 0.78)), base], refs, "ideal", 3.0)
+    assert not chatter.feasible and "chatter 3.12x" in chatter.why
+    assert chatter.violation == pytest.approx(3.12 / 3.0)
+    clips = judge({}, [base, _outcome((1e-3, 1e-3), (1.0, 0.5), (2, 1))], refs, "ideal", 3.0)
     assert not clips.feasible and "clips 3 samples" in clips.why
-    gone = judge({}, [RunOutcome(None, diverged_at=0.5, status="diverged"), ref], ideal, limits)
+    assert clips.violation == pytest.approx(1.5)  # 3 of 2 allowed
+    gone = judge({}, [RunOutcome(None, diverged_at=0.5, status="diverged"), base], refs, "ideal")
     assert gone.score == math.inf and not gone.feasible and gone.why == "diverged"
     pick = choose("fcc", "ideal", [chatter, ok, clips])
-    assert pick.params == {"eta": 1.0} and pick.feasible
-    fallback = choose("fcc", "ideal", [gone, chatter, clips])
-    assert not fallback.feasible and fallback.params == clips.params  # smallest du ratio
+    assert pick.params == {"eta": 1.0, "mbar": 0.1} and pick.feasible
+    fallback = choose("fcc", "ideal", [gone, clips, chatter])
+    assert not fallback.feasible and fallback.params == chatter.params  # least violation
+
+
+def test_no_case_outweighs_another_in_the_score():
+    refs = [_ref((1e-4, 1e-4), (1.0, 1.0)), _ref((1e-1, 1e-1), (1.0, 1.0))]
+    # halving the error of the small-error case counts as much as halving the large one's
+    a = normalised_score([(0.5e-4, 0.5e-4), (1e-1, 1e-1)], refs)
+    b = normalised_score([(1e-4, 1e-4), (0.5e-1, 0.5e-1)], refs)
+    assert a == pytest.approx(b, rel=1e-12) == pytest.approx(0.5**0.5, rel=1e-12)
+    assert normalised_score([(math.nan, 1.0), (1.0, 1.0)], refs) == math.inf
 
 
 def test_the_bounds_are_the_tasks_not_a_controllers():
-    assert CHATTER_FACTOR == 10.0 and CLIP_FRACTION == 0.005
+    assert CHATTER_FACTOR == 3.0 and CLIP_FRACTION == 0.005
     # 0.5 % of a 10-s case at 1 kHz: 50 samples; a 0.4-s case: 2
     assert clip_limit(TUNING_CASES[0], 1e-3) == 50
     assert clip_limit(Case(0.0, 0.8, 0.4, 0.4, 1), 1e-3) == 2
@@ -144,40 +183,71 @@ def test_the_bounds_are_the_tasks_not_a_controllers():
     assert all(controller_defaults(n)["mbar"] == 0.15 for n in SEARCH_SPACES)
 
 
+def test_the_sensing_noise_floor_is_the_second_difference_of_the_read_out_error():
+    base = default_base_config()
+    assert sensing_noise(tuning_config(base, "ideal", TUNING_CASES[0], "tdc", {})) == (0.0, 0.0)
+    # Gaussian read-out noise σ alone (no quantisation): ã = (n_k − 2n_{k−1} + n_{k−2})/L²
+    # has σ·√6/L², and mean|ã| = √(2/π)·σ·√6/L²; 10 s at 1 kHz: 1e4 samples, so the mean
+    # of |ã| is within a few % (its relative standard error is ≈ 0.75/√1e4 · √6 ≈ 2 %).
+    config = tuning_config(base, "realistic", TUNING_CASES[0], "tdc", {}).with_(
+        sensing__quantization=0
+    )
+    sigma, period = config.sensing.noise.position, config.sim.period
+    expected = math.sqrt(2 / math.pi) * sigma * math.sqrt(6) / period**2
+    assert sensing_noise(config) == pytest.approx((expected, expected), rel=0.06)
+
+
+def test_stage_two_draws_inside_a_box_around_the_first_stage_choice():
+    assert stage_sizes(40) == (20, 5, 5, 5, 5) and stage_sizes(7) == (4, 1, 1, 1)
+    assert stage_sizes(11) == (6, 2, 1, 1, 1) and stage_sizes(1) == (1,)
+    assert all(sum(stage_sizes(b)) == b for b in range(1, 60))
+    centre = {"k1": 1.0, "k2": 100.0, "mbar": 0.1}  # k1 at the bottom of its range
+    sets = local_candidates("tdc", 8, 0, centre)
+    assert len(sets) == 8 and sets == local_candidates("tdc", 8, 0, centre)
+    for r in SEARCH_SPACES["tdc"]:
+        f = np.log if r.log else (lambda x: x)
+        width = REFINE_WIDTH * (f(r.hi) - f(r.lo))
+        values = f(np.array([p[r.key] for p in sets]))
+        assert values.max() - values.min() <= width * (1 + 1e-3)
+        assert values.min() >= f(r.lo) - 1e-3 and values.max() <= f(r.hi) + 1e-3
+        # the box holds the centre (shifted inside the range when the centre is near an end)
+        lo = max(f(centre[r.key]) - width / 2, f(r.lo))
+        assert values.min() >= min(lo, f(r.hi) - width) - 1e-3
+
+
 TINY = tuple(Case(friction=f, amplitude=0.8, frequency=0.4, duration=0.4, seed=1) for f in (0, 80))
 
 
 def test_run_tuning_spends_the_same_budget_and_scores_what_simulate_measures(tmp_path):
     protocol = TuningProtocol(budget=3, sensings=("ideal",), controllers=("ivf", "tdc"), cases=TINY)
     result = run_tuning(protocol, workers=1)
-    assert protocol.n_runs() == (1 * 2 * 3 + 1) * 2  # and one u* reference run per case
+    assert protocol.n_runs() == (1 * 2 * 3 + 1) * 2  # and one reference run per case
     for name in ("ivf", "tdc"):
         tuned = result.tuned["ideal"][name]
-        assert len(tuned.candidates) == 3
+        assert len(tuned.candidates) == 3  # 2 global (defaults first) + 1 local
         assert tuned.candidates[0].params == controller_defaults(name)
         feasible = [c for c in tuned.candidates if c.feasible]
         if feasible:
             assert tuned.params == min(feasible, key=lambda c: c.score).params
-    # Recompute one candidate's criterion alone with simulate (batch ≡ simulate).
-    cand = result.tuned["ideal"]["ivf"].candidates[1]
-    rms = [np.mean(compute_metrics(simulate(tuning_config(default_base_config(), "ideal", case,
-                                                          "ivf", cand.params))).RMS)
-           for case in TINY]  # fmt: skip
-    assert cand.score == pytest.approx(float(np.mean(rms)), rel=1e-12)
-    # The chattering reference is u*, the torque that tracks each case exactly: recompute
-    # mean|Δu*| and TDC's defaults' ratio to it alone.
-    ratios = []
+    # The reference of each case is TDC at the paper's gains: recompute its RMS and
+    # mean|Δu*| alone with simulate (batch ≡ simulate), then one candidate's score.
+    refs = []
     for i, case in enumerate(TINY):
         run = simulate(tuning_config(default_base_config(), "ideal", case, "tdc", {}))
         ideal = np.abs(np.diff(ideal_torque(run)[window_slice(run)], axis=0)).mean(axis=0)
-        assert result.ideal_du[i] == pytest.approx(ideal.tolist(), rel=1e-12)
-        ratios += (np.array(compute_metrics(run).mean_du) / ideal).tolist()
-    ref = result.tuned["ideal"]["tdc"].candidates[0]
-    assert ref.du_ratio == pytest.approx(max(ratios), rel=1e-12)
+        assert result.references[i].ideal_du == pytest.approx(tuple(ideal), rel=1e-12)
+        refs.append(np.array(compute_metrics(run).RMS))
+        assert result.references[i].rms == pytest.approx(tuple(refs[-1]), rel=1e-12)
+    cand = result.tuned["ideal"]["ivf"].candidates[1]
+    logs = [np.log(np.array(compute_metrics(simulate(tuning_config(
+                default_base_config(), "ideal", case, "ivf", cand.params))).RMS) / ref)
+            for case, ref in zip(TINY, refs, strict=True)]  # fmt: skip
+    assert cand.score == pytest.approx(float(np.exp(np.mean(logs))), rel=1e-9)
+    assert result.tuned["ideal"]["tdc"].candidates[0].score == pytest.approx(1.0, rel=1e-12)
     path = save_tuning(result, tmp_path / "tuned.json")
     back = load_tuning(path)
     assert back.tuned == result.tuned and back.config_hash == result.config_hash
-    assert back.ideal_du == result.ideal_du
+    assert back.references == result.references
     assert back.params("ideal", "ivf") == result.params("ideal", "ivf")
     with pytest.raises(ConfigError, match="no tuned parameters for 'fcc'"):
         back.params("ideal", "fcc")

@@ -1,25 +1,25 @@
-"""Three verdicts per claim: each predicate recomputed independently from metrics."""
+"""Three verdicts per claim: the evaluation runs, their cache, and each verdict recomputed."""
 
 import math
 
 import numpy as np
 import pytest
 
+from fcc_pin.errors import ConfigError
+from fcc_pin.experiments.analysis.fair_verdicts import claim_numbers, fair_verdicts
+from fcc_pin.experiments.analysis.findings import Claim
+from fcc_pin.experiments.boxstats import box_stats
 from fcc_pin.experiments.metrics import Metrics
 from fcc_pin.experiments.paper import default_base_config, scenario_config
 from fcc_pin.experiments.transient import TransientMetrics
 from fcc_pin.experiments.tuning import Case, TuningProtocol, TuningResult
-from fcc_pin.experiments.tuning.evaluation import (
-    ConditionRuns,
-    Evaluated,
-    box_stats,
-    evaluation_configs,
-)
+from fcc_pin.experiments.tuning.evaluation import ConditionRuns, Evaluated, evaluation_configs
 from fcc_pin.experiments.tuning.protocol import Candidate, TunedController
-from fcc_pin.experiments.tuning.verdicts import CLAIMS, best_in_all, judge_claims
+from fcc_pin.experiments.tuning.verdicts import VerdictData, load_verdicts, save_verdicts
 from fcc_pin.runs import RunOutcome
 
 TRIO = ("tdc", "ntsm", "fcc")
+CONDITIONS = ("paper", "tuned-ideal", "tuned-realistic")
 
 
 def metrics(mav, rms, var):
@@ -27,14 +27,9 @@ def metrics(mav, rms, var):
                    mean_du=[0.0, 0.0], window=(8.0, 20.0))  # fmt: skip
 
 
-def transient(peak, settling):
+def transient(peak, settling, convergence=(1.0, 1.0)):
     return TransientMetrics(np.array(peak, float), np.array(settling, float),
-                            np.zeros(2), np.zeros((1, 2)), 4.0)  # fmt: skip
-
-
-def box(iqr, spread):
-    pairs = zip(iqr, spread, strict=True)
-    return tuple({"iqr": a, "whisker_range": b, "outliers": 0} for a, b in pairs)
+                            np.array(convergence, float), np.ones((5, 2)), 4.0)  # fmt: skip
 
 
 def condition(name, by_scenario, transients=None, boxes=None):
@@ -55,65 +50,80 @@ GOOD = {"tdc": metrics([3, 3], [2, 2], [4, 4]), "ntsm": metrics([2, 2], [1.5, 1.
 MIXED = {**GOOD, "fcc": metrics([1, 1], [1, 1.6], [1, 1])}
 
 
-def test_best_in_all_is_every_index_on_every_joint():
-    assert best_in_all(GOOD, TRIO, "fcc") is True
-    assert best_in_all(MIXED, TRIO, "fcc") is False
-    tie = {**GOOD, "ntsm": GOOD["fcc"]}
-    assert best_in_all(tie, TRIO, "fcc") is True  # a tie is not beaten
-    assert best_in_all({"fcc": GOOD["fcc"]}, TRIO, "fcc") is None
+def _rows(data):
+    judged = fair_verdicts(data, ())
+    return judged, {r.claim: r for r in judged.rows}
 
 
-def test_claims_7_8_9_recomputed_from_the_metrics():
-    paper = condition("paper", {"normal": GOOD, "significant": MIXED})
-    tuned = condition("tuned-ideal", {"normal": MIXED, "significant": MIXED})
-    real = condition("tuned-realistic", {"normal": MIXED, "significant": GOOD})
-    got = {c.number: c for c in judge_claims({"paper": paper, "tuned-ideal": tuned,
-                                              "tuned-realistic": real})}  # fmt: skip
-    assert [v.holds for v in got[7].verdicts] == [True, False, False]
-    assert [v.holds for v in got[8].verdicts] == [False, False, True]
-    assert got[7].change() == "tuning" and got[8].change() == "sensing"
-    # claim 9: FCC/NTSM ratios per index and joint, < 1 everywhere to hold
-    v9 = got[9].verdicts
-    assert v9[0].holds is True and v9[1].holds is False
-    ratios = v9[1].numbers["fcc_over_ntsm"]
-    assert ratios["RMS"] == pytest.approx([1 / 1.5, 1.6 / 1.5]) and ratios["Var"] == [0.5, 0.5]
-    assert got[9].change() == "tuning"
-    # without transient or box data claims 13 and 22 are not testable, not failed
-    assert all(v.holds is None for v in got[13].verdicts + got[22].verdicts)
-    assert set(CLAIMS) == {7, 8, 9, 13, 22}
+def _best(by):
+    """FCC smallest MAV, RMS and Var on every joint among the three (recomputed here)."""
+    return all(np.all(np.array(getattr(by["fcc"], i)) <= np.min(
+        [getattr(by[n], i) for n in TRIO], axis=0)) for i in ("MAV", "RMS", "Var"))  # fmt: skip
 
 
-def test_claim_13_peak_from_rest_and_settling_from_rest_and_offset():
+def test_the_comparative_claims_are_judged_as_the_claims_table_judges_them():
+    by = {"paper": {"none": GOOD, "normal": GOOD, "significant": MIXED},
+          "tuned-ideal": {"none": MIXED, "normal": MIXED, "significant": MIXED},
+          "tuned-realistic": {"none": GOOD, "normal": MIXED, "significant": GOOD}}  # fmt: skip
+    data = VerdictData({c: condition(c, by[c]) for c in CONDITIONS}, "h")
+    judged, rows = _rows(data)
+    assert judged.conditions == CONDITIONS
+    for s, label in (("normal", "`normal`"), ("significant", "`significant`")):
+        row = rows[f"{label}: FCC is the best of TDC, NTSM, FCC in MAV, RMS and Var on every joint"]
+        assert row.holds == tuple(_best(by[c][s]) for c in CONDITIONS)
+    assert rows["`normal`: FCC is the best of TDC, NTSM, FCC in MAV, RMS and Var on every "
+                "joint"].change(CONDITIONS) == "tuning"  # fmt: skip
+    beats = rows["`normal`: FCC tracks better than NTSM (MAV, RMS and Var on every joint)"]
+    ratio = [np.array(getattr(by[c]["normal"]["fcc"], i)) / getattr(by[c]["normal"]["ntsm"], i)
+             for c in CONDITIONS for i in ("MAV", "RMS", "Var")]  # fmt: skip
+    expect = tuple(all(np.all(r < 1) for r in ratio[3 * k : 3 * k + 3]) for k in range(3))
+    assert beats.holds == expect == (True, False, False)
+    # FCC's variance improvement over TDC grows with friction, per joint: recomputed
+    for j in range(2):
+        row = rows[f"FCC's variance improvement over TDC grows with friction, joint {j + 1}"]
+        for k, c in enumerate(CONDITIONS):
+            g = [100 * (1 - by[c][s]["fcc"].Var[j] / by[c][s]["tdc"].Var[j])
+                 for s in ("none", "normal", "significant")]  # fmt: skip
+            assert row.holds[k] == (g[0] < g[1] < g[2])
+    # without transient runs, box statistics or TDE data those claims are not testable
+    for claim, row in rows.items():
+        if "transient" in claim or "converges" in claim or "TDE error" in claim:
+            assert row.holds == (None, None, None), claim
+    assert not any(c.startswith("Fig. 14") for c in rows)
+
+
+def test_the_box_plot_and_transient_claims_on_the_stored_statistics():
+    rng = np.random.default_rng(0)
+    scale = {"tdc": 3.0, "ntsm": 1.0, "fcc": 0.5}
+    boxes = {n: tuple({**box_stats(s * rng.standard_normal(1200)), "samples": 1200}
+                      for _ in range(2)) for n, s in scale.items()}  # fmt: skip
     peak = {"tdc": [0.3, 0.2], "ntsm": [0.2, 0.1], "fcc": [0.1, 0.1]}
     settle = {"tdc": [2.0, 2.0], "ntsm": [1.0, 1.5], "fcc": [0.5, 1.0]}
     ts = {(st, n): transient(peak[n], settle[n]) for st in ("rest", "offset") for n in TRIO}
-    ok = judge_claims({"paper": condition("paper", {}, ts)})
-    v = next(c for c in ok if c.number == 13).verdicts[0]
-    assert v.holds is True and v.numbers["peak_first_cycle_rest"]["fcc"] == [0.1, 0.1]
-    never = dict(ts)
-    never[("offset", "fcc")] = transient(peak["fcc"], [0.5, math.inf])  # never settles
-    bad = judge_claims({"paper": condition("paper", {}, never)})
-    assert next(c for c in bad if c.number == 13).verdicts[0].holds is False
+    never = {**ts, ("offset", "fcc"): transient(peak["fcc"], [0.5, math.inf])}
+    runs = {
+        "paper": condition("paper", {"significant": GOOD}, ts, boxes),
+        "tuned-ideal": condition("tuned-ideal", {"significant": GOOD}, never, boxes),
+    }
+    _, rows = _rows(VerdictData(runs, "h"))
+    low = rows["Fig. 14: FCC's box is the lowest and its whiskers the shortest (mean over joints)"]
+    iqr = {n: np.mean([b["iqr"] for b in boxes[n]]) for n in TRIO}
+    spread = {n: np.mean([b["whisker_range"] for b in boxes[n]]) for n in TRIO}
+    assert (
+        low.holds == (min(iqr, key=iqr.get) == "fcc" and min(spread, key=spread.get) == "fcc",) * 2
+    )
+    assert rows["Fig. 14: TDC's distribution is the widest (greatest whisker range)"].holds[0]
+    best = next(r for c, r in rows.items() if "best transient" in c)
+    assert best.holds == (True, False)  # FCC never settles from the offset on joint 2
+    assert "no result" not in best.measured[0]
 
 
-def test_claim_22_means_over_joints_of_iqr_and_whiskers():
-    boxes = {"tdc": box([3, 3], [9, 9]), "ntsm": box([1, 2.9], [2, 4]), "fcc": box([2, 1], [3, 2])}
-    runs = condition("paper", {"significant": GOOD}, boxes=boxes)
-    v = next(c for c in judge_claims({"paper": runs}) if c.number == 22).verdicts[0]
-    # mean IQR: TDC 3, NTSM 1.95, FCC 1.5; mean whiskers: TDC 9, NTSM 3, FCC 2.5
-    assert v.numbers["mean_iqr"] == {"tdc": 3.0, "ntsm": 1.95, "fcc": 1.5}
-    assert v.holds is True
-    boxes["ntsm"] = box([1, 1.9], [2, 4])  # NTSM's mean IQR 1.45 < FCC's 1.5
-    runs = condition("paper", {"significant": GOOD}, boxes=boxes)
-    again = next(c for c in judge_claims({"paper": runs}) if c.number == 22)
-    assert again.verdicts[0].holds is False
-
-
-def test_box_stats_by_hand():
-    e = np.arange(101, dtype=float)  # quartiles 25, 75: IQR 50, whiskers [−50, 150]
-    assert box_stats(e) == {"iqr": 50.0, "whisker_range": 100.0, "outliers": 0}
-    s = box_stats(np.append(e, 1000.0))
-    assert s["outliers"] == 1 and s["whisker_range"] == 100.0
+def test_claim_numbers_follow_the_claims_tables_sentences():
+    q1, q2 = "One sentence.", "Another sentence."
+    claims = [Claim("a", "4.1", q1, "", True), Claim("b", "4.2", q2, "", True),
+              Claim("c", "4.2", q2, "", False), Claim("d", "4.3", q1, "", None)]  # fmt: skip
+    assert claim_numbers(claims) == {("a", q1): "1", ("b", q2): "2a", ("c", q2): "2b",
+                                     ("d", q1): "3"}  # fmt: skip
 
 
 def _tuning(params):
@@ -127,8 +137,9 @@ def _tuning(params):
 
 
 def test_the_evaluation_runs_are_reproduces_and_the_tuned_ones_differ_only_as_tuned():
-    tuning = _tuning({"ideal": {"eta": 300.0, "s_max": 1.0}, "realistic": {"eta": 150.0,
-                                                                           "s_max": 0.5}})
+    tuning = _tuning(
+        {"ideal": {"eta": 300.0, "s_max": 1.0}, "realistic": {"eta": 150.0, "s_max": 0.5}}
+    )
     configs = evaluation_configs(tuning, controllers=("tdc", "fcc"))
     base = default_base_config()
     for s in ("none", "normal", "significant"):
@@ -142,69 +153,39 @@ def test_the_evaluation_runs_are_reproduces_and_the_tuned_ones_differ_only_as_tu
     assert real.sensing.quantization == 524288
     # TDC was not tuned in this result: its defaults, under each condition's sensing
     assert configs[("tuned-realistic", "reference", "none", "tdc")].controller.k2 == 70.0
-    rest = configs[("tuned-ideal", "rest", "significant", "fcc")]
+    rest = configs[("tuned-ideal", "rest", "none", "fcc")]
     assert rest.initial.mode == "rest" and rest.controller.eta == 300.0
-    assert ("tuned-ideal", "rest", "significant", "tdc") in configs
-    assert len(configs) == 3 * (2 * 3 + 2 * 2)
+    # 3 conditions × 2 controllers × (3 scenarios from the reference + 3 × 2 other starts)
+    assert len(configs) == 3 * 2 * (3 + 3 * 2)
 
 
-def test_verdicts_round_trip_through_json_and_refuse_another_tuning(tmp_path):
-    from fcc_pin.errors import ConfigError
-    from fcc_pin.experiments.tuning.verdicts import VerdictData, load_verdicts, save_verdicts
-
-    runs = {"paper": condition("paper", {"normal": GOOD, "significant": MIXED})}
-    data = VerdictData(judge_claims(runs), runs, "abc")
-    path = save_verdicts(data, tmp_path / "v.json")
-    back = load_verdicts(path)
-    assert [c.holds("paper") for c in back.claims] == [c.holds("paper") for c in data.claims]
-    assert back.claims[2].verdicts[0].numbers == data.claims[2].verdicts[0].numbers
-    assert back.runs["paper"].params == data.runs["paper"].params
+def test_verdict_runs_round_trip_through_json_and_refuse_another_tuning(tmp_path):
+    ts = {("rest", n): transient([0.1, 0.2], [0.5, math.inf]) for n in TRIO}
+    boxes = {n: tuple({**box_stats(np.arange(10.0)), "samples": 10} for _ in range(2))
+             for n in TRIO}  # fmt: skip
+    runs = {"paper": condition("paper", {"normal": GOOD, "significant": MIXED}, ts, boxes)}
+    tde = {k: [1.0, 2.0] for k in ("rms_delta", "max_delta", "rms_f", "rms_residual", "corr")}
+    tde["cancelled"] = [math.nan, 0.5]
+    key = ("reference", "normal", "fcc")
+    runs["paper"].runs[key] = Evaluated(runs["paper"].runs[key].outcome, None, (), tde)
+    data = VerdictData(runs, "abc", {"paper": {"fcc": {"params": {"eta": 2000.0}}}})
+    back = load_verdicts(save_verdicts(data, tmp_path / "v.json"))
+    assert back.config_hash == "abc" and back.tuning_notes == data.tuning_notes
+    for k, e in data.runs["paper"].runs.items():
+        got = back.runs["paper"].runs[k]
+        assert got.outcome.metrics == e.outcome.metrics and got.box == e.box
+        if e.transient is not None:
+            assert np.array_equal(got.transient.settling_time, e.transient.settling_time)
+    got = back.runs["paper"].runs[key].tde
+    assert got["rms_delta"] == [1.0, 2.0] and math.isnan(got["cancelled"][0])
+    assert [r.holds for r in fair_verdicts(back, ()).rows] == [
+        r.holds for r in fair_verdicts(data, ()).rows]  # fmt: skip
     other = _tuning({"ideal": {"eta": 1.0, "s_max": 1.0}})
     with pytest.raises(ConfigError, match="config_hash = 'abc', expected 'h'"):
-        load_verdicts(path, other)
-
-
-def test_the_shipped_tuning_and_verdicts_are_current_and_recompute():
-    from fcc_pin.experiments.tuning import load_tuning
-    from fcc_pin.experiments.tuning.verdicts import load_verdicts
-
-    tuning = load_tuning()  # refuses a stale file (protocol version, config hash)
-    p = tuning.protocol
-    assert p.budget >= 1 and set(p.sensings) == {"ideal", "realistic"}
-    for by in tuning.tuned.values():
-        assert set(by) == set(p.controllers)
-        for t in by.values():
-            assert len(t.candidates) == p.budget  # the same budget for everyone
-            feasible = [c for c in t.candidates if c.feasible]
-            assert t.feasible == bool(feasible)
-            if feasible:  # the chosen one is the feasible minimum of the criterion
-                assert t.chosen.score == min(c.score for c in feasible)
-                assert t.chosen.du_ratio <= p.chatter_factor
-    data = load_verdicts(tuning=tuning)
-    runs = {(r["condition"], r["start"], r["scenario"], r["controller"]): r
-            for r in data.stored_runs}  # fmt: skip
-    for claim in data.claims:
-        for v in claim.verdicts:
-            assert data.runs[v.condition].params == {
-                n: ({} if v.condition == "paper" or n not in p.controllers
-                    else tuning.params(v.condition.split("-")[1], n))
-                for n in data.runs[v.condition].params
-            }  # fmt: skip
-            if claim.number in (7, 8):  # FCC best of the three on every index and joint
-                scenario = "normal" if claim.number == 7 else "significant"
-                values = v.numbers
-                best = all(np.all(np.array(values["fcc"][i]) <= np.min(
-                    [values[n][i] for n in TRIO], axis=0)) for i in ("MAV", "RMS", "Var"))
-                assert v.holds == best
-                for n in TRIO:
-                    assert values[n]["RMS"] == runs[(v.condition, "reference", scenario, n)]["RMS"]
-            if claim.number == 9:
-                fcc = runs[(v.condition, "reference", "normal", "fcc")]["RMS"]
-                ntsm = runs[(v.condition, "reference", "normal", "ntsm")]["RMS"]
-                ratio = v.numbers["fcc_over_ntsm"]["RMS"]
-                assert ratio == pytest.approx([a / b for a, b in zip(fcc, ntsm, strict=True)])
-                ratios = [r for rs in v.numbers["fcc_over_ntsm"].values() for r in rs]
-                assert v.holds == all(r < 1 for r in ratios)
+        load_verdicts(tmp_path / "v.json", other)
+    (tmp_path / "old.json").write_text('{"config_hash": "abc"}')
+    with pytest.raises(ConfigError, match="version = None, expected 2"):
+        load_verdicts(tmp_path / "old.json")
 
 
 def test_the_box_plots_are_over_the_last_three_cycles():
@@ -221,9 +202,12 @@ def test_the_box_plots_are_over_the_last_three_cycles():
     assert 0 < window.start < result.t.shape[0]  # 3 of the run's 4 cycles
     got = evaluate(outcome)
     assert got.outcome.result is None  # the time series are dropped
+    n = result.t.shape[0] - window.start
     for j in range(2):
-        assert got.box[j] == box_stats(result.error[window, j])
-        assert got.box[j] != box_stats(result.error[:, j])  # the start transient is out
+        assert got.box[j] == {**box_stats(result.error[window, j]), "samples": n}
+        assert got.box[j]["iqr"] != box_stats(result.error[:, j])["iqr"]  # no start transient
+    # TDC under ideal sensing carries δ of eq. 14 over the same window
+    assert len(got.tde["rms_delta"]) == 2 and all(x > 0 for x in got.tde["rms_delta"])
 
 
 def test_the_delayed_tde_loop_is_unstable_at_the_papers_mbar_and_not_below():
@@ -246,6 +230,7 @@ def test_the_delayed_tde_loop_is_unstable_at_the_papers_mbar_and_not_below():
     assert small.rho_undelayed > 1.0 and small.rho_delayed > 1.0
     slow = delay_stability(mbar=0.08, samples=40, k1=3.0, k2=20.0)
     assert slow.rho_undelayed < 1.0 and slow.rho_delayed < 1.0
+
     # The pure TDE loop u_k = u_{k-1} - r (u_{k-2} + u_{k-3}) / 2 is stable for r < 2√2 − 2;
     # pairing u_{k-2} instead has the root z = −1 for every r.
     def radius(r):
@@ -254,3 +239,44 @@ def test_the_delayed_tde_loop_is_unstable_at_the_papers_mbar_and_not_below():
     assert brentq(lambda r: radius(r) - 1.0, 0.5, 1.5) == pytest.approx(2 * 2**0.5 - 2)
     for r in (0.1, 0.5, 1.0, 1.5):
         assert np.min(np.abs(np.roots([1.0, 0.0, r / 2 - 1.0, r / 2]) + 1.0)) < 1e-9
+
+
+def test_the_shipped_tuning_and_verdict_runs_are_current_and_recompute():
+    from fcc_pin import compute_metrics, simulate
+    from fcc_pin.experiments.tuning import load_tuning
+
+    tuning = load_tuning()  # refuses a stale file (protocol version, config hash)
+    p = tuning.protocol
+    assert set(p.sensings) == {"ideal", "realistic"} and p.budget >= 20
+    for by in tuning.tuned.values():
+        assert set(by) == set(p.controllers)
+        for t in by.values():
+            assert len(t.candidates) == p.budget  # the same budget for everyone
+            feasible = [c for c in t.candidates if c.feasible]
+            assert t.feasible == bool(feasible)
+            if feasible:  # the chosen one is the feasible minimum of the criterion
+                assert t.chosen.score == min(c.score for c in feasible)
+                assert t.chosen.du_ratio <= p.chatter_factor
+            else:  # else the least infeasible
+                assert t.chosen.violation == min(c.violation for c in t.candidates)
+    data = load_verdicts(tuning=tuning)
+    for condition, runs in data.runs.items():
+        for name, params in runs.params.items():
+            tuned = condition != "paper" and name in p.controllers
+            sensing = condition.split("-")[-1]
+            assert params == (tuning.params(sensing, name) if tuned else {})
+    # every best-of-three verdict recomputed from the stored metrics alone
+    _, rows = _rows(data)
+    for s in ("normal", "significant"):
+        row = rows[f"`{s}`: FCC is the best of TDC, NTSM, FCC in MAV, RMS and Var on every joint"]
+        for k, c in enumerate(data.runs):
+            by = data.runs[c].metrics(s)
+            assert row.holds[k] == (_best(by) if all(n in by for n in TRIO) else None)
+    # the stored runs are what the simulation gives today (paper's and tuned, realistic)
+    configs = evaluation_configs(tuning, controllers=("fcc",))
+    for key in (("paper", "reference", "normal", "fcc"),
+                ("tuned-realistic", "reference", "normal", "fcc")):  # fmt: skip
+        stored = data.runs[key[0]].get(*key[1:]).outcome.metrics
+        fresh = compute_metrics(simulate(configs[key]))
+        assert fresh.RMS == pytest.approx(stored.RMS, rel=1e-9)
+        assert fresh.mean_du == pytest.approx(stored.mean_du, rel=1e-9)

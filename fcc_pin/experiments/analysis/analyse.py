@@ -10,6 +10,7 @@ from fcc_pin.experiments.analysis.claims import claims_table
 from fcc_pin.experiments.analysis.comparison import fcc_gains, orderings, paper_comparison
 from fcc_pin.experiments.analysis.criteria import criteria_table
 from fcc_pin.experiments.analysis.discussion import discussion
+from fcc_pin.experiments.analysis.fair_verdicts import fair_verdicts
 from fcc_pin.experiments.analysis.findings import (
     Findings,
     Reproduction,
@@ -17,7 +18,6 @@ from fcc_pin.experiments.analysis.findings import (
     SubstepCheck,
     TdeFigure,
     Transients,
-    VerdictData,
 )
 from fcc_pin.experiments.analysis.sentences import (
     input_sentence,
@@ -29,6 +29,7 @@ from fcc_pin.experiments.analysis.var_readings import var_argument, var_readings
 from fcc_pin.experiments.metrics import window_slice
 from fcc_pin.experiments.tde_error import tde_error
 from fcc_pin.experiments.transient import cycle_length
+from fcc_pin.experiments.tuning.verdicts import VerdictData
 from fcc_pin.model.check import ModelCheckReport
 
 __all__ = ["analyse", "tde_figure"]
@@ -56,8 +57,9 @@ def analyse(
         model_check: The model check, carried for its section.
         substep_check: The sub-step check, carried for its section.
         timings: Extra wall times (label → s) for the header.
-        verdicts: The three-verdict data (:mod:`fcc_pin.experiments.tuning.verdicts`), or
-            one line saying why there is none.
+        verdicts: The evaluation runs of the three verdict conditions
+            (:mod:`fcc_pin.experiments.tuning.verdicts`), judged here with the claims
+            table's functions, or one line saying why there are none.
     """
     scenarios = list(reproduction.results)
     cycle_rms = {} if transients is None else {
@@ -66,6 +68,12 @@ def analyse(
     smoothness = input_statistics(reproduction)
     tde = tde_statistics(reproduction)
     results = reproduction.results
+    claims = claims_table(reproduction, transients, smoothness, tde)
+    fair = {}
+    if isinstance(verdicts, str):
+        fair = {"verdicts_missing": verdicts}
+    elif verdicts is not None:
+        fair = {"verdicts": fair_verdicts(verdicts, claims)}
     return Findings(
         reproduction=reproduction,
         transients=transients,
@@ -73,7 +81,7 @@ def analyse(
         model_check=model_check,
         substep_check=substep_check,
         timings=dict(timings or {}),
-        claims=claims_table(reproduction, transients, smoothness, tde),
+        claims=claims,
         criteria=criteria_table(reproduction),
         comparison=paper_comparison(reproduction),
         orderings={s: {f: tuple(orderings(by, f)) for f in ("RMS", "Var")}
@@ -99,7 +107,7 @@ def analyse(
         transient_samples={} if transients is None else {
             k: min(r.t.shape[0], 2 * cycle_length(r)) for k, r in transients.results.items()
         },  # fmt: skip
-        **({"verdicts_missing": verdicts} if isinstance(verdicts, str) else {"verdicts": verdicts}),
+        **fair,
     )
 
 

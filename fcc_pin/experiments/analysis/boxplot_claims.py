@@ -15,44 +15,19 @@ and whisker range, and the most symmetric box (the smallest |quartile skewness|
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
 from fcc_pin.experiments.analysis.findings import PAPER_TRIO, Claim
+from fcc_pin.experiments.boxstats import WHISKER_IQR, box_stats
 from fcc_pin.experiments.metrics import window_slice
 from fcc_pin.loop.result import Result
 from fcc_pin.text import controller_label, mean, num
 
-__all__ = ["WHISKER_IQR", "box_errors", "box_stats", "boxplot_claims"]
-
-WHISKER_IQR = 1.5
-"""Whiskers reach this many IQRs beyond the box (our rule; the paper states none)."""
+__all__ = ["WHISKER_IQR", "box_errors", "box_stats", "boxplot_claims", "boxplot_claims_from_stats"]
 
 _Q = "4.4"
-
-
-def box_stats(error: np.ndarray) -> dict[str, float]:
-    """Box-plot statistics of ``error`` (rad): quartiles, IQR, whisker range, outliers.
-
-    Returns:
-        ``q1``, ``median``, ``q3``, ``iqr``, ``mean``, ``whisker_range`` (rad),
-        ``outliers`` (samples beyond the whiskers) and ``skew`` (quartile skewness).
-    """
-    q1, med, q3 = np.percentile(error, [25, 50, 75])
-    iqr = q3 - q1
-    lo, hi = q1 - WHISKER_IQR * iqr, q3 + WHISKER_IQR * iqr
-    inside = error[(error >= lo) & (error <= hi)]
-    return {
-        "q1": float(q1),
-        "median": float(med),
-        "q3": float(q3),
-        "iqr": float(iqr),
-        "mean": float(np.mean(error)),
-        "whisker_range": float(inside.max() - inside.min()) if inside.size else 0.0,
-        "outliers": int(error.size - inside.size),
-        "skew": float((q3 + q1 - 2 * med) / iqr) if iqr > 0 else 0.0,
-    }
 
 
 def box_errors(result: Result) -> np.ndarray:
@@ -85,7 +60,18 @@ def boxplot_claims(results: Mapping[str, Result]) -> list[Claim]:
     errors = {n: box_errors(results[n]) for n in PAPER_TRIO}
     stats = {n: [box_stats(e[:, j]) for j in range(e.shape[1])]
              for n, e in errors.items()}  # fmt: skip
-    n_samples = errors["fcc"].shape[0]
+    return boxplot_claims_from_stats(stats, errors["fcc"].shape[0])
+
+
+def boxplot_claims_from_stats(
+    stats: Mapping[str, Sequence[Mapping[str, float]]], n_samples: int
+) -> list[Claim]:
+    """The Fig. 14 claims from the box statistics of TDC, NTSM and FCC.
+
+    Args:
+        stats: Controller → per joint :func:`box_stats` over the metrics window.
+        n_samples: Samples in that window (stated with the outliers).
+    """
     iqr = {n: mean([b["iqr"] for b in st]) for n, st in stats.items()}
     spread = {n: mean([b["whisker_range"] for b in st]) for n, st in stats.items()}
     out = {n: [b["outliers"] for b in st] for n, st in stats.items()}
@@ -149,7 +135,8 @@ def _each_joint_rows(stats: Mapping[str, list[dict[str, float]]]) -> list[Claim]
                       for k in ("iqr", "whisker_range"))  # fmt: skip
         even = abs(at["fcc"]["skew"]) <= min(abs(b["skew"]) for b in at.values())
         measured = (
-            "IQR " + ", ".join(f"{controller_label(n)} {num(b['iqr'])}" for n, b in at.items())
+            "IQR "
+            + ", ".join(f"{controller_label(n)} {num(b['iqr'])}" for n, b in at.items())
             + " rad; whisker range "
             + ", ".join(f"{controller_label(n)} {num(b['whisker_range'])}" for n, b in at.items())
             + " rad; |quartile skewness| "

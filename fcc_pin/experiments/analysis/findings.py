@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -35,15 +35,12 @@ from fcc_pin.experiments.transient import (
     OFFSET_RAD,
     Transients,
 )
-from fcc_pin.experiments.tuning.evaluation import CONDITION_LABELS
-from fcc_pin.experiments.tuning.verdicts import VerdictData
 
 if TYPE_CHECKING:
     from fcc_pin.model.check import ModelCheckReport
 
 __all__ = [
     "BAND_RAD",
-    "CONDITION_LABELS",
     "CONVERGENCE_FRACTION",
     "N_JOINTS",
     "OFFSET_RAD",
@@ -75,7 +72,8 @@ __all__ = [
     "Transients",
     "VarArgument",
     "VarReading",
-    "VerdictData",
+    "FairVerdict",
+    "FairVerdicts",
     "claim_sentences",
     "window_slice",
 ]
@@ -152,6 +150,75 @@ def claim_sentences(claims: tuple[Claim, ...]) -> tuple[ClaimSentence, ...]:
     return tuple(
         ClaimSentence(i + 1, g[0].where, g[0].quote, tuple(g)) for i, g in enumerate(groups)
     )
+
+
+@dataclass(frozen=True)
+class FairVerdict:
+    """One controller-comparison claim judged under each verdict condition.
+
+    Attributes:
+        number: Its row in the claims table (``"13"``, ``"7b"``).
+        where: The paper's section.
+        claim: The claim in our words (the claims table's).
+        holds: The verdict per condition (:attr:`FairVerdicts.conditions` order).
+        measured: What was measured per condition (the claims table's text).
+    """
+
+    number: str
+    where: str
+    claim: str
+    holds: tuple[bool | None, ...]
+    measured: tuple[str, ...]
+
+    def change(self, conditions: tuple[str, ...]) -> str:
+        """``"none"``, ``"tuning"``, ``"sensing"`` or ``"tuning and sensing"``.
+
+        Tuning: the verdict with the paper's parameters differs from the one with equal
+        tuning under ideal sensing; sensing: equal tuning's verdict differs between ideal
+        and realistic sensing. A verdict that could not be tested changes nothing.
+        """
+        by = dict(zip(conditions, self.holds, strict=True))
+
+        def differ(a: str, b: str) -> bool:
+            return by.get(a) is not None and by.get(b) is not None and by[a] != by[b]
+
+        parts = [w for w, (a, b) in (("tuning", ("paper", "tuned-ideal")),
+                                     ("sensing", ("tuned-ideal", "tuned-realistic")))
+                 if differ(a, b)]  # fmt: skip
+        return " and ".join(parts) or "none"
+
+
+@dataclass(frozen=True)
+class FairVerdicts:
+    """The three verdicts of every controller-comparison claim and what they rest on.
+
+    Attributes:
+        conditions: The condition keys (``paper``, ``tuned-ideal``, ``tuned-realistic``).
+        labels: Their labels, same order.
+        rows: One :class:`FairVerdict` per claim, in the claims table's order.
+        parameters: ``(condition, controller, parameters, note)`` per evaluated
+            controller; ``note`` holds the tuning's feasibility and scores (``{}`` for
+            the paper's condition).
+        runs: ``(condition, scenario, controller, mean RMS (rad) or None, mean|Δu| per
+            joint (N·m per sample), clipped samples, status)`` of the runs from the
+            reference start.
+        protocol: The tuning protocol's rules and per-case references (plain data).
+        delay: The delayed TDE loop at the paper's M̄ (plain data) or ``None``.
+        config_hash: The tuning's configuration hash.
+    """
+
+    conditions: tuple[str, ...]
+    labels: tuple[str, ...]
+    rows: tuple[FairVerdict, ...]
+    parameters: tuple[tuple[str, str, dict[str, float], dict[str, Any]], ...]
+    runs: tuple[tuple[str, str, str, float | None, tuple[float, ...], int, str], ...]
+    protocol: dict[str, Any]
+    delay: dict[str, Any] | None
+    config_hash: str
+
+    def changed(self) -> tuple[FairVerdict, ...]:
+        """The rows whose verdict changes with tuning or sensing."""
+        return tuple(r for r in self.rows if r.change(self.conditions) != "none")
 
 
 @dataclass(frozen=True)
@@ -361,7 +428,8 @@ class Findings:
             figures.
         verdicts: The three verdicts of each controller-comparison claim (paper's
             parameters / equal tuning, ideal / equal tuning, realistic) with the tuned
-            parameters, read from the cache or rerun; ``None`` when not available.
+            parameters, judged on the cached or rerun evaluation runs by the claims
+            table's own functions; ``None`` when not available.
         verdicts_missing: Why ``verdicts`` is ``None`` (one line; ``""`` otherwise).
     """
 
@@ -392,7 +460,7 @@ class Findings:
     cycle_rms: Mapping[tuple[str, str, str], np.ndarray]
     first_cycle_ratio: Mapping[tuple[str, str, str], float | None]
     transient_samples: Mapping[tuple[str, str, str], int]
-    verdicts: VerdictData | None = None
+    verdicts: FairVerdicts | None = None
     verdicts_missing: str = ""
 
     @property

@@ -14,6 +14,7 @@ from typing import Any
 from fcc_pin.config import RunConfig
 from fcc_pin.errors import ConfigError
 from fcc_pin.experiments.reproduce import default_base_config
+from fcc_pin.experiments.tuning.bounds import CaseReference
 from fcc_pin.experiments.tuning.protocol import (
     PROTOCOL_VERSION,
     TunedController,
@@ -37,7 +38,7 @@ def tuning_to_json(result: TuningResult) -> dict[str, Any]:
         "runs": result.protocol.n_runs(),
         "wall_time_s": round(result.wall_time, 1),
         "protocol": result.protocol.to_json(),
-        "ideal_du": result.ideal_du,
+        "references": [r.to_json() for r in result.references],
         "tuned": {s: {c: t.to_json() for c, t in by.items()} for s, by in result.tuned.items()},
     }
 
@@ -66,8 +67,9 @@ def tuning_from_json(
             f"{where}: config_hash = {data.get('config_hash')!r}, expected {expected!r} "
             f"(the protocol, base config or search ranges changed); {rerun}"
         )
+    refs = [CaseReference.from_json(r) for r in data.get("references", [])]
     result = TuningResult(protocol, expected, wall_time=float(data.get("wall_time_s", 0.0)),
-                          ideal_du=[[float(x) for x in row] for row in data.get("ideal_du", [])])
+                          references=refs)  # fmt: skip
     result.tuned = {s: {c: TunedController.from_json(t) for c, t in by.items()}
                     for s, by in data["tuned"].items()}  # fmt: skip
     return result

@@ -19,6 +19,7 @@ largest λ(M⁻¹M̄) and the spectral radius ρ with and without the delay.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -32,8 +33,13 @@ from fcc_pin.loop.trajectory import make_trajectory
 from fcc_pin.model.mbar import mass_matrices
 from fcc_pin.model.robot import load_robot_from_config
 from fcc_pin.presets import SENSING_PRESETS
+from fcc_pin.runs import RunOutcome
 
-__all__ = ["DelayStability", "delay_stability"]
+__all__ = ["DELAY_RUNS", "DelayStability", "delay_runs", "delay_stability"]
+
+DELAY_RUNS: tuple[tuple[float, int], ...] = ((PAPER_MBAR, 1), (PAPER_MBAR, 0), (0.12, 1))
+"""(M̄ in kg·m², delay in samples) of :func:`delay_runs`: the paper's M̄ with and without
+the delay, and an M̄ with λ_max(M⁻¹M̄) ≈ 0.82 < 2√2 − 2 with it."""
 
 
 @dataclass(frozen=True)
@@ -49,6 +55,9 @@ class DelayStability:
         rho_delayed: Largest spectral radius with the delay.
         unstable_fraction: Share of the period's postures with ρ > 1 under the delay.
         samples: Postures evaluated (one period).
+        runs: Simulated evidence (:func:`delay_runs`): per run its ``mbar`` (kg·m²),
+            ``delay`` (samples), ``clipped`` samples and mean ``rms`` (rad, ``None`` when
+            it diverged), TDC at k1 = 10, k2 = 70 1/s under realistic sensing, ``none``.
     """
 
     mbar: float
@@ -59,17 +68,20 @@ class DelayStability:
     rho_delayed: float
     unstable_fraction: float
     samples: int
+    runs: tuple[dict[str, Any], ...] = ()
 
     def to_json(self) -> dict[str, Any]:
         """Plain dict."""
         data = asdict(self)
         data["posture"] = list(self.posture)
+        data["runs"] = [dict(r) for r in self.runs]
         return data
 
     @classmethod
     def from_json(cls, data: dict[str, Any]) -> DelayStability:
         """Rebuild from :meth:`to_json`."""
-        return cls(**{**data, "posture": tuple(data["posture"])})
+        runs = tuple(dict(r) for r in data.get("runs", ()))
+        return cls(**{**data, "posture": tuple(data["posture"]), "runs": runs})
 
 
 def delay_stability(
@@ -114,4 +126,23 @@ def delay_stability(
         posture=tuple(float(x) for x in q[worst]), rho_undelayed=float(rho0.max()),
         rho_delayed=float(rho1.max()), unstable_fraction=float(np.mean(rho1 > 1.0)),
         samples=int(samples),
+    )  # fmt: skip
+
+
+def delay_configs(base: RunConfig | None = None) -> list[RunConfig]:
+    """TDC at k1 = 10, k2 = 70 under realistic sensing in ``none``, one per :data:`DELAY_RUNS`."""
+    base = default_base_config() if base is None else base
+    return [
+        base.with_(sensing={**SENSING_PRESETS["realistic"], "delay": delay},
+                   controller__name="tdc", controller__mbar=mbar)
+        for mbar, delay in DELAY_RUNS
+    ]  # fmt: skip
+
+
+def delay_runs(outcomes: Sequence[RunOutcome]) -> tuple[dict[str, Any], ...]:
+    """The evidence rows of :attr:`DelayStability.runs` from the runs of :func:`delay_configs`."""
+    return tuple(
+        {"mbar": mbar, "delay": delay, "clipped": int(sum(o.saturation)),
+         "rms": None if o.metrics is None else float(np.mean(o.metrics.RMS))}
+        for (mbar, delay), o in zip(DELAY_RUNS, outcomes, strict=True)
     )  # fmt: skip

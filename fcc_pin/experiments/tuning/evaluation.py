@@ -10,24 +10,30 @@ The conditions of issue 19:
 - ``tuned-realistic``: the same, tuned and judged under the ``realistic`` preset.
 
 Each condition runs TDC, NTSM, FCC, IVF, FLS and CTC in the paper's three scenarios
-(starting on the reference) plus TDC, NTSM and FCC from rest and from an offset under
-significant friction (the transient claim). Every run is reduced to an
-:class:`Evaluated` (metrics, clipping, transient metrics, box-plot statistics) as its
-batch finishes, and a run that diverges is recorded, not raised.
+(starting on the reference) plus TDC, NTSM and FCC from rest and from an offset in each
+scenario (the transient and convergence claims). Every run is reduced to an
+:class:`Evaluated` (metrics, clipping, transient metrics, box-plot statistics over the
+metrics window, and for a TDE controller under ideal sensing the TDE error δ of eq. 14)
+as its batch finishes, and a run that diverges is recorded, not raised. The reduced runs
+round-trip through JSON (``fcc_pin/data/verdicts.json``), so the report judges the
+claims on them with its own claim functions without rerunning anything.
 """
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable, Sequence
+import math
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from fcc_pin.config import RunConfig
+from fcc_pin.experiments.boxstats import box_stats
 from fcc_pin.experiments.paper import SCENARIOS, default_base_config
 from fcc_pin.experiments.reproduce import reproduction_configs
+from fcc_pin.experiments.tde_error import tde_error_stats
 from fcc_pin.experiments.transient import TransientMetrics, transient_configs, transient_metrics
 from fcc_pin.experiments.tuning.protocol import TuningResult
 from fcc_pin.runs import RunOutcome, Session
@@ -38,10 +44,8 @@ __all__ = [
     "CONDITION_LABELS",
     "EVALUATED",
     "TRIO",
-    "WHISKER_IQR",
     "ConditionRuns",
     "Evaluated",
-    "box_stats",
     "condition_parameters",
     "evaluation_configs",
     "run_conditions",
@@ -68,23 +72,34 @@ TRIO: tuple[str, ...] = ("tdc", "ntsm", "fcc")
 
 TRANSIENT_STARTS: tuple[str, ...] = ("rest", "offset")
 
-WHISKER_IQR = 1.5
-"""Box-plot whiskers reach this many IQRs beyond the box (the common rule; the paper
-states none)."""
+
+def _floats(values: Any) -> list[float | None]:
+    return [None if not math.isfinite(float(v)) else float(v) for v in np.ravel(values)]
 
 
-def box_stats(error: np.ndarray) -> dict[str, float]:
-    """Box-plot statistics of one joint's errors (rad).
+def _array(values: Any) -> np.ndarray:
+    return np.array([math.inf if v is None else float(v) for v in values], dtype=float)
 
-    Returns:
-        ``iqr`` (rad), ``whisker_range`` (rad: the span of the samples within
-        :data:`WHISKER_IQR` IQRs of the box) and ``outliers`` (samples beyond).
-    """
-    q1, q3 = np.percentile(error, [25, 75])
-    iqr = q3 - q1
-    inside = error[(error >= q1 - WHISKER_IQR * iqr) & (error <= q3 + WHISKER_IQR * iqr)]
-    spread = float(inside.max() - inside.min()) if inside.size else 0.0
-    return {"iqr": float(iqr), "whisker_range": spread, "outliers": int(error.size - inside.size)}
+
+def transient_to_json(m: TransientMetrics) -> dict[str, Any]:
+    """A :class:`~fcc_pin.experiments.transient.TransientMetrics` as a plain dict."""
+    return {
+        "peak_first_cycle": _floats(m.peak_first_cycle),
+        "settling_time": _floats(m.settling_time),
+        "convergence_time": _floats(m.convergence_time),
+        "cycle_rms": [_floats(row) for row in m.cycle_rms],
+        "period": float(m.period),
+    }
+
+
+def transient_from_json(data: Mapping[str, Any]) -> TransientMetrics:
+    """Rebuild :func:`transient_to_json`'s dict (``None`` → ``inf``)."""
+    rows = [_array(r) for r in data["cycle_rms"]]
+    return TransientMetrics(
+        _array(data["peak_first_cycle"]), _array(data["settling_time"]),
+        _array(data["convergence_time"]), np.array(rows) if rows else np.zeros((0, 0)),
+        float(data["period"]),
+    )  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -94,13 +109,38 @@ class Evaluated:
     Attributes:
         outcome: Metrics (last three cycles), clipping and status.
         transient: Transient metrics (``None`` for a run without a result).
-        box: Per-joint :func:`box_stats` over the metrics window, the last three reference
-            cycles the paper's indices and Fig. 14 use (``()`` without a result).
+        box: Per-joint :func:`~fcc_pin.experiments.boxstats.box_stats` over the metrics
+            window, the last three reference cycles the paper's indices and Fig. 14 use,
+            with the window's ``samples`` (``()`` without a result).
+        tde: For TDC, NTSM and FCC under ideal sensing, the TDE statistics of
+            :func:`~fcc_pin.experiments.tde_error.tde_error_stats` over the metrics window
+            (key → per-joint values, rad/s² or dimensionless); ``{}`` otherwise (δ of eq.
+            14 needs the period-mean acceleration, which only ideal sensing measures).
     """
 
     outcome: RunOutcome
     transient: TransientMetrics | None = None
     box: tuple[dict[str, float], ...] = ()
+    tde: dict[str, list[float]] = field(default_factory=dict)
+
+    def to_json(self) -> dict[str, Any]:
+        """A plain dict (non-finite floats as ``None``)."""
+        return {"outcome": self.outcome.to_json(),
+                "transient": None if self.transient is None else transient_to_json(self.transient),
+                "box": [dict(b) for b in self.box],
+                "tde": {k: _floats(v) for k, v in self.tde.items()}}  # fmt: skip
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> Evaluated:
+        """Rebuild :meth:`to_json`'s dict."""
+        t = data.get("transient")
+        return cls(
+            RunOutcome.from_json(data["outcome"]),
+            None if t is None else transient_from_json(t),
+            tuple(dict(b) for b in data.get("box", ())),
+            {k: [math.nan if x is None else float(x) for x in v]
+             for k, v in data.get("tde", {}).items()},
+        )  # fmt: skip
 
 
 def evaluate(outcome: RunOutcome) -> Evaluated:
@@ -109,9 +149,15 @@ def evaluate(outcome: RunOutcome) -> Evaluated:
     compact = dataclasses.replace(outcome, result=None)
     if not outcome.ok or result is None:
         return Evaluated(compact)
-    error = result.error[window_slice(result)]
-    box = tuple(box_stats(error[:, j]) for j in range(result.n_joints))
-    return Evaluated(compact, transient_metrics(result), box)
+    window = window_slice(result)
+    error = result.error[window]
+    box = tuple({**box_stats(error[:, j]), "samples": error.shape[0]}
+                for j in range(result.n_joints))  # fmt: skip
+    tde: dict[str, list[float]] = {}
+    if result.config.controller.name in TRIO and result.config.sensing.is_ideal:
+        stats = tde_error_stats(result, float(result.t[window.start]))
+        tde = {k: np.asarray(v, dtype=float).tolist() for k, v in stats.items()}
+    return Evaluated(compact, transient_metrics(result), box, tde)
 
 
 def condition_parameters(
@@ -149,7 +195,7 @@ def evaluation_configs(
                                                               (name,)).items():  # fmt: skip
                 out[(condition, "reference", scenario, name)] = config
             if name in TRIO:
-                starts = transient_configs(own, ("significant",), (name,), TRANSIENT_STARTS)
+                starts = transient_configs(own, tuple(SCENARIOS), (name,), TRANSIENT_STARTS)
                 for (start, scenario, _), config in starts.items():
                     out[(condition, start, scenario, name)] = config
     return out
@@ -168,6 +214,18 @@ class ConditionRuns:
     condition: str
     params: dict[str, dict[str, float]]
     runs: dict[tuple[str, str, str], Evaluated] = field(default_factory=dict)
+
+    def to_json(self) -> dict[str, Any]:
+        """A plain dict; run keys as ``"start/scenario/controller"``."""
+        return {"condition": self.condition, "params": self.params,
+                "runs": {"/".join(k): e.to_json() for k, e in self.runs.items()}}  # fmt: skip
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> ConditionRuns:
+        """Rebuild :meth:`to_json`'s dict."""
+        runs = {tuple(k.split("/")): Evaluated.from_json(v) for k, v in data["runs"].items()}
+        return cls(str(data["condition"]), {n: dict(p) for n, p in data["params"].items()},
+                   runs)  # type: ignore[arg-type]  # fmt: skip
 
     def metrics(self, scenario: str) -> dict[str, Any]:
         """Controller → metrics of the scenario's runs from the reference start.
@@ -220,5 +278,3 @@ def run_conditions(
     for (condition, start, scenario, name), e in done.items():
         out[condition].runs[(start, scenario, name)] = e
     return out
-
-

@@ -1,21 +1,30 @@
 """One tuning protocol for every compared controller, under a named sensing preset.
 
 For each (sensing, controller) the protocol evaluates the same number of parameter
-sets — the *budget*: the controller's defaults plus ``budget − 1`` seeded Latin-
-hypercube draws over its declared ranges (:mod:`~fcc_pin.experiments.tuning.space`) —
-on every tuning case (:mod:`~fcc_pin.experiments.tuning.cases`), so a budget B costs
-``B × cases`` runs per controller and sensing. The rules (version :data:`PROTOCOL_VERSION`):
+sets — the *budget*: the controller's defaults and seeded Latin-hypercube draws over
+its declared ranges, then rounds of draws around the best set so far
+(:mod:`~fcc_pin.experiments.tuning.space`) — on every tuning case
+(:mod:`~fcc_pin.experiments.tuning.cases`), so a budget B costs ``B × cases`` runs per
+controller and sensing, plus one reference run per case. The rules (version
+:data:`PROTOCOL_VERSION`):
 
-- the criterion: the mean over joints and cases of the RMS error over the metrics
-  window (the last three reference cycles);
+- the criterion: the geometric mean over cases and joints of the RMS error over the
+  metrics window (the last three reference cycles), each divided by the RMS of TDC at
+  the paper's gains under ideal sensing on the same case and joint
+  (:func:`~fcc_pin.experiments.tuning.bounds.normalised_score`): every case weighs the
+  same. Version 1 averaged raw RMS, so the case with the largest errors chose alone —
+  significant friction under ideal sensing (4–7 × the frictionless RMS), the
+  frictionless case under realistic sensing, where the loops at the paper's M̄ clip
+  (0.019–0.084 rad against 0.003–0.024 with friction);
 - chattering: on every joint in every case, mean|Δu| over the metrics window ≤
-  :data:`CHATTER_FACTOR` × mean|Δu*|, where u* is the torque that tracks the case's
-  reference exactly (inverse dynamics along it plus eq. 41's friction at the desired
-  velocity, :func:`fcc_pin.experiments.inputs.ideal_torque`) over the same window — the
-  measure of the report's smoothness criterion (TV(u)/TV(u*)), one bound for every
-  controller and both sensings;
-- clipping: at most :data:`CLIP_FRACTION` of a case's samples (all joints together)
-  clipped at the effort limit over the whole run;
+  :data:`CHATTER_FACTOR` × (mean|Δu*| + M̄·mean|ã|)
+  (:func:`~fcc_pin.experiments.tuning.bounds.du_bound`): u* the torque that tracks the
+  case's reference exactly (inverse dynamics plus eq. 41's friction at the desired
+  velocity), ã the error of the sensed TDE acceleration (0 under ideal sensing, ≈ 13
+  rad/s² mean under realistic sensing), M̄ the candidate's own. The same bound for
+  every controller and both sensings;
+- clipping: at most :data:`~fcc_pin.experiments.tuning.bounds.CLIP_FRACTION` of a
+  case's samples (all joints together) clipped at the effort limit over the whole run;
 - no divergence; M̄ searched by every law and k1, k2 by every law that has them, each
   over one range (:mod:`~fcc_pin.experiments.tuning.space` says why); CTC an untuned
   reference.
@@ -23,20 +32,21 @@ on every tuning case (:mod:`~fcc_pin.experiments.tuning.cases`), so a budget B c
 Version 1 bounded mean|Δu| by 2 × that of TDC at the paper's gains in the same case and
 sensing, and clipping by that TDC's clipped samples. That reference is not neutral:
 without friction TDC's mean|Δu| is within 10 % of u*'s, so the bound there was ≈ 2.2 ×
-TV(u*) against 3.6–4.7 × with friction, and FCC had 1 feasible candidate of 20; under
-realistic sensing TDC at M̄ = 0.15 is itself unstable near θ = (0, 0) (see
-:mod:`~fcc_pin.experiments.tuning.space`), so the "2 × TDC" bound and "no more clipping
+u*'s against 3.6–4.7 × with friction, and FCC had 1 feasible candidate of 20; under
+realistic sensing TDC at M̄ = 0.15 kg·m² is itself unstable near θ = (0, 0) (see
+:mod:`~fcc_pin.experiments.tuning.delay`) and clips, so "2 × TDC" and "no more clipping
 than TDC" measured against a broken loop, and no FCC or IVF candidate was feasible.
-u* depends on the task only. The factor 10 is an order of magnitude above what the task
-needs: under realistic sensing every TDE law passes the encoder noise's second
-difference to u, ≈ 13 N·m per sample per kg·m² of M̄ (1.9 N·m at M̄ = 0.15, measured),
-against mean|Δu*| = 0.07 N·m per sample on joint 2 without friction, so a bound near
-the report's "smooth" (2 ×) would leave no TDE law feasible there; under ideal sensing
-TDC at the paper's gains has 1.0–2.4 × (so the bound does not bind it).
+Under realistic sensing the read-out noise alone moves any TDE law's torque by
+M̄·mean|ã| ≈ 13.4 N·m per sample per kg·m² of M̄ (2.0 N·m at M̄ = 0.15), 10–25 × the
+mean|Δu*| of the frictionless case: a bound on Δu that ignores it leaves no TDE law
+feasible there; the bound counts it with the candidate's own M̄.
 
-Also from version 1: the search is an equal-budget Latin hypercube, TDC is tuned too,
-the runs are on tuning cases distinct from the paper's evaluation cases, and everything
-is repeated for each sensing preset. All runs go through one
+Version 1's one-shot hypercube of 20 points left FCC and IVF with no feasible point
+under realistic sensing; with M̄, k1 and k2 searched too, the stable window is a corner
+of the box (small M̄, k1, k2 and, for FCC, a small η), which the refining rounds walk
+into. Kept from version 1: an equal budget
+for everyone, TDC tuned too, tuning cases distinct from the paper's evaluation cases,
+everything repeated for each sensing preset, all runs through one
 :class:`~fcc_pin.runs.Session` (local processes or Dask).
 """
 
@@ -47,22 +57,33 @@ import json
 import math
 import time
 from collections.abc import Callable, Mapping, Sequence
+from contextlib import nullcontext
 from dataclasses import asdict, dataclass, field
 from typing import Any
-
-import numpy as np
 
 from fcc_pin.config import RunConfig, config_to_dict
 from fcc_pin.controllers import CONTROLLERS
 from fcc_pin.errors import ConfigError
-from fcc_pin.experiments.inputs import ideal_torque
 from fcc_pin.experiments.paper import default_base_config
+from fcc_pin.experiments.tuning.bounds import (
+    CLIP_FRACTION,
+    CaseReference,
+    case_reference,
+    du_bound,
+    normalised_score,
+    sensing_noise,
+)
 from fcc_pin.experiments.tuning.cases import EVALUATION_CASES, TUNING_CASES, Case, check_cases
-from fcc_pin.experiments.tuning.space import SEARCH_SPACES, candidates, check_budget
+from fcc_pin.experiments.tuning.space import (
+    SEARCH_SPACES,
+    candidates,
+    check_budget,
+    local_candidates,
+    stage_sizes,
+)
 from fcc_pin.loop.simulation import PAPER_MBAR
 from fcc_pin.presets import SENSING_PRESETS
 from fcc_pin.runs import RunOutcome, Session
-from fcc_pin.runs.metrics import window_slice
 
 __all__ = [
     "CHATTER_FACTOR",
@@ -75,8 +96,8 @@ __all__ = [
     "TunedController",
     "TuningProtocol",
     "TuningResult",
+    "case_references",
     "clip_limit",
-    "ideal_du",
     "judge",
     "run_tuning",
     "tuning_config",
@@ -85,14 +106,15 @@ __all__ = [
 PROTOCOL_VERSION = 2
 """Bumped whenever the protocol's rules change (a cached result then is stale)."""
 
-CHATTER_FACTOR = 10.0
-"""Allowed mean|Δu| relative to the ideal torque u*'s, per joint and case."""
+CHATTER_FACTOR = 3.0
+"""Allowed mean|Δu| relative to mean|Δu*| + M̄·mean|ã|, per joint and case."""
 
-CLIP_FRACTION = 0.005
-"""Allowed share of a case's samples clipped at the effort limit (all joints together)."""
-
-DEFAULT_BUDGET = 20
+DEFAULT_BUDGET = 40
 """Parameter sets per (controller, sensing) of ``fcc-pin tune``."""
+
+RUN_SECONDS = 0.6
+"""Wall time of one 10-s tuning run on one worker (s), for the estimate ``tune`` prints
+(measured: 183 runs in 119 s on one worker of a loaded 2-core machine)."""
 
 TUNED_CONTROLLERS: tuple[str, ...] = ("tdc", "ntsm", "fcc", "ivf", "fls")
 """The compared controllers (CTC is the untuned reference)."""
@@ -112,7 +134,7 @@ class TuningProtocol:
         controllers: Controllers to tune (keys of the search spaces).
         cases: Tuning cases.
         evaluation: The evaluation cases the tuning cases must differ from.
-        chatter_factor: The chattering bound relative to u*'s mean|Δu*|.
+        chatter_factor: The chattering bound relative to mean|Δu*| + M̄·mean|ã|.
         seed: Seed of the Latin hypercube.
     """
 
@@ -231,11 +253,15 @@ class Candidate:
     Attributes:
         params: The parameter values.
         rms: Mean RMS over joints (rad) per case; ``nan`` for a run without metrics.
-        score: The criterion, mean of ``rms`` (rad); ``inf`` when a run has no metrics.
-        du_ratio: Largest mean|Δu| / mean|Δu*| over joints and cases.
+        score: The criterion (dimensionless): the geometric mean over cases and joints
+            of RMS / the case's reference RMS; ``inf`` when a run has no metrics.
+        du_ratio: Largest mean|Δu| / (mean|Δu*| + M̄·mean|ã|) over joints and cases.
         clipped: Clipped samples per case (whole run, all joints).
         feasible: Whether every constraint holds.
         why: Why not (``""`` when feasible).
+        violation: How far over its bounds: the largest of mean|Δu| / bound and clipped
+            samples / allowed over joints and cases (≤ 1 when both constraints hold;
+            ``inf`` for a run without metrics).
     """
 
     params: dict[str, float]
@@ -245,23 +271,26 @@ class Candidate:
     clipped: tuple[int, ...]
     feasible: bool
     why: str = ""
+    violation: float = math.inf
 
 
 def judge(
     params: Mapping[str, float],
     outcomes: Sequence[RunOutcome],
-    ideal_du: Sequence[Sequence[float]],
-    clip_limits: Sequence[int],
+    references: Sequence[CaseReference],
+    sensing: str,
     chatter_factor: float = CHATTER_FACTOR,
 ) -> Candidate:
     """Score a parameter set from its outcomes, one per case.
 
     Args:
-        params: The parameter set.
+        params: The parameter set (its ``mbar``, kg·m², sets the noise floor of the
+            chattering bound; the paper's 0.15 when absent).
         outcomes: One run outcome per case.
-        ideal_du: Per case, mean|Δu*| per joint (N·m per sample) over the metrics window.
-        clip_limits: Per case, the most clipped samples allowed (all joints together).
-        chatter_factor: The chattering bound relative to ``ideal_du``.
+        references: One :class:`~fcc_pin.experiments.tuning.bounds.CaseReference` per
+            case.
+        sensing: The sensing preset the outcomes ran under.
+        chatter_factor: The factor of :func:`~fcc_pin.experiments.tuning.bounds.du_bound`.
     """
     clipped = tuple(int(sum(o.saturation)) for o in outcomes)
     if any(o.metrics is None for o in outcomes):
@@ -269,44 +298,49 @@ def judge(
         rms = tuple(math.nan if o.metrics is None else _mean(o.metrics.RMS) for o in outcomes)
         why = "diverged" if bad.diverged else f"error: {bad.text}"
         return Candidate(dict(params), rms, math.inf, math.inf, clipped, False, why)
-    rms = tuple(_mean(o.metrics.RMS) for o in outcomes)  # type: ignore[union-attr]
+    mbar = float(params.get("mbar", PAPER_MBAR))
     ratios = [
-        du / ref_du if ref_du > 0 else (math.inf if du > 0 else 1.0)
-        for o, ref in zip(outcomes, ideal_du, strict=True)
-        for du, ref_du in zip(o.metrics.mean_du, ref, strict=True)  # type: ignore[union-attr]
-    ]
+        du / (bound / chatter_factor) if bound > 0 else (math.inf if du > 0 else 1.0)
+        for o, ref in zip(outcomes, references, strict=True)
+        for du, bound in zip(o.metrics.mean_du,  # type: ignore[union-attr]
+                             du_bound(ref, sensing, mbar, chatter_factor), strict=True)
+    ]  # fmt: skip
     du_ratio = max(ratios)
-    score = _mean(rms)
+    rms = tuple(_mean(o.metrics.RMS) for o in outcomes)  # type: ignore[union-attr]
+    score = normalised_score([o.metrics.RMS for o in outcomes], references)  # type: ignore[union-attr]
     why = []
-    if not all(math.isfinite(x) for x in rms) or not math.isfinite(du_ratio):
+    if not math.isfinite(score) or not math.isfinite(du_ratio):
         why.append("non-finite")
     if du_ratio > chatter_factor:
         why.append(f"chatter {du_ratio:.2f}x")
-    if any(c > limit for c, limit in zip(clipped, clip_limits, strict=True)):
+    if any(c > ref.clip_limit for c, ref in zip(clipped, references, strict=True)):
         why.append(f"clips {sum(clipped)} samples")
-    return Candidate(dict(params), rms, score, du_ratio, clipped, not why, "; ".join(why))
-
-
-def ideal_du(outcome: RunOutcome) -> list[float]:
-    """mean|Δu*| per joint (N·m per sample) over the metrics window of ``outcome``'s run.
-
-    Raises:
-        ConfigError: When the run has no result or its friction is not eq. 41's.
-    """
-    result = outcome.result
-    if result is None:
-        raise ConfigError(f"tuning: the u* reference run has no result: {outcome.text}")
-    try:
-        torque = ideal_torque(result)[window_slice(result)]
-    except ValueError as exc:
-        raise ConfigError(f"tuning: u* cannot be computed for this friction model ({exc})") \
-            from None
-    return np.abs(np.diff(torque, axis=0)).mean(axis=0).tolist()
+    over = [c / ref.clip_limit if ref.clip_limit > 0 else (math.inf if c else 0.0)
+            for c, ref in zip(clipped, references, strict=True)]  # fmt: skip
+    violation = max(du_ratio / chatter_factor, *over)
+    return Candidate(dict(params), rms, score, du_ratio, clipped, not why, "; ".join(why),
+                     violation)  # fmt: skip
 
 
 def clip_limit(case: Case, period: float) -> int:
     """The most clipped samples allowed in ``case``: :data:`CLIP_FRACTION` of its samples."""
     return int(CLIP_FRACTION * round(case.duration / period))
+
+
+def case_references(
+    protocol: TuningProtocol, base: RunConfig, outcomes: Sequence[RunOutcome]
+) -> list[CaseReference]:
+    """One :class:`CaseReference` per tuning case from its reference run (kept result)."""
+    period = float(base.sim.period)
+    return [
+        case_reference(
+            outcome,
+            {s: sensing_noise(tuning_config(base, s, case, REFERENCE, {}))
+             for s in protocol.sensings},
+            clip_limit(case, period),
+        )
+        for case, outcome in zip(protocol.cases, outcomes, strict=True)
+    ]  # fmt: skip
 
 
 def _mean(values: Sequence[float]) -> float:
@@ -345,6 +379,7 @@ class TunedController:
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> TunedController:
         """Rebuild from :meth:`to_json`."""
+
         def num(x: Any, missing: float) -> float:
             return missing if x is None else float(x)
 
@@ -354,6 +389,7 @@ class TunedController:
                 rms=tuple(num(x, math.nan) for x in c["rms"]), score=num(c["score"], math.inf),
                 du_ratio=num(c["du_ratio"], math.inf), clipped=tuple(c["clipped"]),
                 feasible=bool(c["feasible"]), why=c["why"],
+                violation=num(c.get("violation"), math.inf),
             )
             for c in data["candidates"]
         )  # fmt: skip
@@ -375,14 +411,14 @@ def _finite(value: Any) -> Any:
 def choose(controller: str, sensing: str, cands: Sequence[Candidate]) -> TunedController:
     """The feasible candidate with the lowest score (the first on a tie).
 
-    When none is feasible: the one closest to feasible (smallest chattering ratio, then
-    fewest clipped samples), flagged ``feasible = False``.
+    When none is feasible: the one closest to feasible (smallest
+    :attr:`Candidate.violation`, then score), flagged ``feasible = False``.
     """
     feasible = [c for c in cands if c.feasible]
     if feasible:
         pick = min(feasible, key=lambda c: c.score)
     else:
-        pick = min(cands, key=lambda c: (c.du_ratio, sum(c.clipped)))
+        pick = min(cands, key=lambda c: (c.violation, c.score))
     return TunedController(controller, sensing, dict(pick.params), bool(feasible), tuple(cands))
 
 
@@ -395,15 +431,14 @@ class TuningResult:
         config_hash: :func:`config_hash` of the protocol and base configuration.
         tuned: ``tuned[sensing][controller]``.
         wall_time: Seconds the runs took.
-        ideal_du: Per tuning case, mean|Δu*| per joint (N·m per sample), the chattering
-            reference.
+        references: Per tuning case, what its candidates were measured against.
     """
 
     protocol: TuningProtocol
     config_hash: str
     tuned: dict[str, dict[str, TunedController]] = field(default_factory=dict)
     wall_time: float = 0.0
-    ideal_du: list[list[float]] = field(default_factory=list)
+    references: list[CaseReference] = field(default_factory=list)
 
     def params(self, sensing: str, controller: str) -> dict[str, float]:
         """The tuned parameters of ``controller`` under ``sensing``.
@@ -443,33 +478,60 @@ def run_tuning(
         The :class:`TuningResult`.
     """
     base = default_base_config() if base is None else base
-    jobs: list[tuple[str, str, dict[str, float]]] = []  # (sensing, controller, params)
-    for sensing in protocol.sensings:
-        for controller in protocol.controllers:
-            defaults = controller_defaults(controller)
-            for params in candidates(controller, protocol.budget, protocol.seed, defaults):
-                jobs.append((sensing, controller, params))
-    configs = [tuning_config(base, s, case, c, p) for s, c, p in jobs for case in protocol.cases]
-    references = [tuning_config(base, "ideal", case, REFERENCE, {}) for case in protocol.cases]
+    first, *rounds = stage_sizes(protocol.budget)
+    ref_configs = [tuning_config(base, "ideal", case, REFERENCE, {}) for case in protocol.cases]
+    total = protocol.n_runs()
+    done = [0]
+
+    def tick(k: int, _n: int) -> None:
+        if progress is not None:
+            progress(done[0] + k, total)
+
     started = time.perf_counter()
-    if session is None:
-        with Session(workers, scheduler=scheduler) as own:
-            outcomes = own.run(configs, progress=progress)
-            reference = own.run(references, keep_results=True)
-    else:
-        outcomes = session.run(configs, progress=progress)
-        reference = session.run(references, keep_results=True)
-    ideal = [ideal_du(o) for o in reference]
-    limits = [clip_limit(case, float(base.sim.period)) for case in protocol.cases]
-    n = len(protocol.cases)
-    by_job = [outcomes[k * n : (k + 1) * n] for k in range(len(jobs))]
-    result = TuningResult(protocol, config_hash(protocol, base), ideal_du=ideal)
+    owner = Session(workers, scheduler=scheduler) if session is None else nullcontext(session)
+    with owner as runner:
+        outcomes = runner.run(ref_configs, keep_results=True, progress=tick)
+        done[0] += len(ref_configs)
+        references = case_references(protocol, base, outcomes)
+        stage1 = {
+            (s, c): candidates(c, first, protocol.seed, controller_defaults(c))
+            for s in protocol.sensings for c in protocol.controllers
+        }  # fmt: skip
+        judged = _run_stage(protocol, base, runner, stage1, references, tick, done)
+        for i, size in enumerate(rounds):
+            local = {
+                (s, c): local_candidates(c, size, protocol.seed + 1 + i,
+                                         choose(c, s, judged[(s, c)]).params)
+                for s in protocol.sensings for c in protocol.controllers
+            }  # fmt: skip
+            more = _run_stage(protocol, base, runner, local, references, tick, done)
+            judged = {key: [*judged[key], *more[key]] for key in judged}
+    result = TuningResult(protocol, config_hash(protocol, base), references=references)
     result.wall_time = time.perf_counter() - started
     for sensing in protocol.sensings:
-        mine = [(c, p, o) for (s, c, p), o in zip(jobs, by_job, strict=True) if s == sensing]
-        result.tuned[sensing] = {}
-        for controller in protocol.controllers:
-            cands = [judge(p, o, ideal, limits, protocol.chatter_factor)
-                     for c, p, o in mine if c == controller]  # fmt: skip
-            result.tuned[sensing][controller] = choose(controller, sensing, cands)
+        result.tuned[sensing] = {
+            c: choose(c, sensing, judged[(sensing, c)]) for c in protocol.controllers
+        }
     return result
+
+
+def _run_stage(
+    protocol: TuningProtocol,
+    base: RunConfig,
+    runner: Session,
+    sets: Mapping[tuple[str, str], Sequence[dict[str, float]]],
+    references: Sequence[CaseReference],
+    tick: Callable[[int, int], None],
+    done: list[int],
+) -> dict[tuple[str, str], list[Candidate]]:
+    """Run every parameter set of ``sets[(sensing, controller)]`` in every case; judge."""
+    jobs = [(s, c, p) for (s, c), ps in sets.items() for p in ps]
+    configs = [tuning_config(base, s, case, c, p) for s, c, p in jobs for case in protocol.cases]
+    outcomes = runner.run(configs, progress=tick) if configs else []
+    done[0] += len(configs)
+    n = len(protocol.cases)
+    out: dict[tuple[str, str], list[Candidate]] = {key: [] for key in sets}
+    for k, (s, c, p) in enumerate(jobs):
+        out[(s, c)].append(judge(p, outcomes[k * n : (k + 1) * n], references, s,
+                                 protocol.chatter_factor))  # fmt: skip
+    return out

@@ -23,10 +23,18 @@ stable under the delay; a smaller k1 (K_P/K_D) opens the window. No choice of a 
 other gains fixes that; choosing M̄, k1 and k2 for the sensing is what a practitioner
 would do, so every law that has them may.
 
-The search draws ``budget − 1`` points of a seeded Latin hypercube over the ranges (in
-log space for gains spanning decades) and adds the controller's defaults as the first
-point, so each controller gets exactly ``budget`` parameter sets and the tuned result
-is never worse than its defaults on the tuning cases. A Latin hypercube rather than a
+The search has two stages of a seeded Latin hypercube (in log space for gains spanning
+decades), ``budget`` parameter sets in all for every controller. Stage 1
+(:func:`candidates`, ``ceil(budget / 2)`` sets) is the controller's defaults plus draws
+over the whole ranges, so the tuned result is never worse than its defaults on the
+tuning cases. Stage 2 (:func:`local_candidates`, the rest) runs in up to
+:data:`REFINE_ROUNDS` rounds, each drawing in a box :data:`REFINE_WIDTH` of each range
+wide around the choice so far (the best feasible set, else the least infeasible one):
+under realistic sensing the stable window of the frictionless tuning case (for TDC at
+θ = (0, 0): M̄ ≈ 0.06–0.1 kg·m² with k1 ≲ 5, k2 ≲ 70 1/s in the linearised loop; FCC
+also needs a small η) is a few per cent of the search box, which a global hypercube of
+20 points misses about half the time.
+A Latin hypercube rather than a
 grid: the controllers have 3 (TDC) to 6 (NTSM) parameters, and an equal budget on a
 grid would mean fewer than 2 values per NTSM parameter; the hypercube puts
 one sample in each of ``budget − 1`` strata of every parameter, whatever the dimension.
@@ -45,11 +53,21 @@ from fcc_pin.experiments.sweep.sampling import SampleRange, draw_columns
 __all__ = [
     "ERROR_DYNAMICS",
     "MBAR_RANGE",
+    "REFINE_ROUNDS",
+    "REFINE_WIDTH",
     "SEARCH_SPACES",
     "ParameterRange",
     "candidates",
     "check_budget",
+    "local_candidates",
+    "stage_sizes",
 ]
+
+REFINE_WIDTH = 0.25
+"""Width of stage 2's box, as a share of each range (in log space for a log range)."""
+
+REFINE_ROUNDS = 4
+"""Rounds of stage 2; each draws around the best parameter set found so far."""
 
 
 @dataclass(frozen=True)
@@ -76,8 +94,8 @@ MBAR_RANGE = ParameterRange("mbar", 0.02, 0.3, unit="kg·m²")
 0.15 kg·m², the default on the paper's arm)."""
 
 ERROR_DYNAMICS: tuple[ParameterRange, ...] = (
-    ParameterRange("k1", 3.0, 30.0, unit="1/s"),
-    ParameterRange("k2", 20.0, 2000.0, unit="1/s"),
+    ParameterRange("k1", 1.0, 30.0, unit="1/s"),
+    ParameterRange("k2", 10.0, 2000.0, unit="1/s"),
 )
 """k1, k2 of the error dynamics (s + k1)(s + k2), searched by every law that has them
 (TDC, FCC, IVF, FLS; NTSM's surface has its own gains) over the same ranges."""
@@ -85,7 +103,7 @@ ERROR_DYNAMICS: tuple[ParameterRange, ...] = (
 SEARCH_SPACES: dict[str, tuple[ParameterRange, ...]] = {
     "tdc": (*ERROR_DYNAMICS, MBAR_RANGE),
     "fcc": (
-        ParameterRange("eta", 100.0, 20000.0, unit="1/s²"),
+        ParameterRange("eta", 10.0, 20000.0, unit="1/s²"),
         ParameterRange("s_max", 0.05, 5.0, unit="rad/s"),
         *ERROR_DYNAMICS,
         MBAR_RANGE,
@@ -98,7 +116,7 @@ SEARCH_SPACES: dict[str, tuple[ParameterRange, ...]] = {
         ParameterRange("rho", 0.2, 0.95, log=False),
         MBAR_RANGE,
     ),
-    "ivf": (ParameterRange("Gamma", 0.3, 30.0, unit="1/s"), *ERROR_DYNAMICS, MBAR_RANGE),
+    "ivf": (ParameterRange("Gamma", 0.03, 30.0, unit="1/s"), *ERROR_DYNAMICS, MBAR_RANGE),
     "fls": (
         ParameterRange("kappa", 10.0, 3000.0, unit="1/s"),
         ParameterRange("s_max", 0.01, 3.0, unit="rad/s"),
@@ -155,3 +173,46 @@ def candidates(
     columns = draw_columns([], ranges, budget - 1, seed)
     draws = [{r.key: float(f"{columns[r.key][i]:.4g}") for r in space} for i in range(budget - 1)]
     return [first, *draws]
+
+
+def stage_sizes(budget: int) -> tuple[int, ...]:
+    """Parameter sets per round: stage 1 (defaults and global draws), then stage 2's rounds.
+
+    Stage 1 has ``ceil(budget / 2)``; the rest is split as evenly as possible into at
+    most :data:`REFINE_ROUNDS` rounds (earlier rounds get the remainder).
+    """
+    budget = check_budget(budget)
+    first = -(-budget // 2)
+    rest = budget - first
+    rounds = min(REFINE_ROUNDS, rest)
+    return (first, *(rest // rounds + (i < rest % rounds) for i in range(rounds)))
+
+
+def local_candidates(
+    controller: str, n: int, seed: int, centre: Mapping[str, float], width: float = REFINE_WIDTH
+) -> list[dict[str, float]]:
+    """``n`` Latin-hypercube draws in a box around ``centre`` (stage 2 of the search).
+
+    Each parameter's box is ``width`` of its range wide (in log space for a log range),
+    centred on ``centre``'s value and shifted to stay inside the range.
+
+    Raises:
+        ConfigError: For an unknown controller.
+    """
+    if controller not in SEARCH_SPACES:
+        raise ConfigError(
+            f"tuning controller {controller!r}: expected one of {', '.join(SEARCH_SPACES)}"
+        )
+    if n < 1:
+        return []
+    ranges = []
+    for r in SEARCH_SPACES[controller]:
+        f = np.log if r.log else (lambda x: x)
+        lo, hi, c = float(f(r.lo)), float(f(r.hi)), float(f(centre[r.key]))
+        half = 0.5 * width * (hi - lo)
+        a = min(max(c - half, lo), hi - 2 * half)
+        b = a + 2 * half
+        back = np.exp if r.log else (lambda x: x)
+        ranges.append(SampleRange(r.key, float(back(a)), float(back(b)), r.log, r.key))
+    columns = draw_columns([], ranges, n, seed)
+    return [{r.key: float(f"{columns[r.key][i]:.4g}") for r in ranges} for i in range(n)]

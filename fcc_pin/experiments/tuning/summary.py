@@ -20,8 +20,10 @@ def format_tuning(result: TuningResult) -> str:
         f"controller and sensing, {len(p.cases)} tuning cases, {p.n_runs()} runs in "
         f"{result.wall_time:.0f} s",
         "cases: " + "; ".join(c.label() for c in p.cases),
-        f"{'sensing':<10}{'ctrl':<6}{'mean RMS (rad)':>15}{'du/u*':>8}{'feasible':>10}  "
-        "parameters",
+        "score: geometric mean over cases and joints of RMS / TDC's (paper's gains, ideal "
+        "sensing); du/bound: mean|Δu| / (mean|Δu*| + M̄·mean|ã|), feasible ≤ "
+        f"{p.chatter_factor:g}",
+        f"{'sensing':<10}{'ctrl':<6}{'score':>10}{'du/bound':>9}{'feasible':>10}  parameters",
     ]
     for sensing, by in result.tuned.items():
         for name, tuned in by.items():
@@ -30,7 +32,7 @@ def format_tuning(result: TuningResult) -> str:
             ok = f"{n_ok}/{len(tuned.candidates)}"
             flag = "" if tuned.feasible else "  (none feasible: closest)"
             lines.append(
-                f"{sensing:<10}{name:<6}{chosen.score:15.3e}{chosen.du_ratio:8.2f}{ok:>10}  "
+                f"{sensing:<10}{name:<6}{chosen.score:10.3g}{chosen.du_ratio:9.2f}{ok:>10}  "
                 f"{format_params(tuned.params)}{flag}"
             )
     return "\n".join(lines)
