@@ -361,8 +361,9 @@ def figure_boxplot(results: Mapping[str, Result], scenario: str) -> Figure:
         ax.tick_params(axis="x", labelrotation=45)
         ax.grid(True, axis="y", alpha=0.3)
     lin.set_ylabel("e = q_d − q (rad)")
-    lin.set_title("error (linear, as in the paper's Fig. 14; whiskers 1.5·IQR, ours)",
-                  fontsize=10, loc="left")
+    lin.set_title(
+        "error (linear, as in the paper's Fig. 14; whiskers 1.5·IQR, ours)", fontsize=10, loc="left"
+    )
     log.set_yscale("log")
     floor = [np.percentile(a, 1.0) for a in absolute]
     floor = [f for f in floor if f > 0]

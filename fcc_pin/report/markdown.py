@@ -197,9 +197,11 @@ def _claims_section(findings: Findings) -> list[str]:
 
 
 def _discussion_section(disc: Sequence[str]) -> list[str]:
-    """Section 6: the discussion's sentences as bullets."""
+    """Section 7: the discussion's sentences as bullets, under the runs' label."""
     return [
         "## 7. Discussion (computed from the measured numbers)",
+        "",
+        f"{_PAPER_PARAMETERS[0].upper()}{_PAPER_PARAMETERS[1:]}:",
         "",
         *(f"- {d}" for d in disc),
         "",

@@ -84,8 +84,10 @@ def analyse(
         claims=claims,
         criteria=criteria_table(reproduction),
         comparison=paper_comparison(reproduction),
-        orderings={s: {f: tuple(orderings(by, f)) for f in ("RMS", "Var")}
-                   for s, by in reproduction.metrics.items()},  # fmt: skip
+        orderings={
+            s: {f: tuple(orderings(by, f)) for f in ("RMS", "Var")}
+            for s, by in reproduction.metrics.items()
+        },  # fmt: skip
         smoothness=smoothness,
         tde=tde,
         var_readings=var_readings(reproduction),
@@ -98,13 +100,19 @@ def analyse(
         loop_time=sum(r.wall_time for by in results.values() for r in by.values()),
         improvements=reproduction.improvements(),
         gains=fcc_gains(reproduction),
-        window_starts={(s, n): float(r.t[window_slice(r).start])
-                       for s, by in results.items() for n, r in by.items()},  # fmt: skip
+        window_starts={
+            (s, n): float(r.t[window_slice(r).start])
+            for s, by in results.items()
+            for n, r in by.items()
+        },  # fmt: skip
         tde_figure=tde_figure(reproduction),
         cycle_rms=cycle_rms,
-        first_cycle_ratio={k: float(c[0] / c[1]) if c.size > 1 and c[1] > 0 else None
-                           for k, c in cycle_rms.items()},  # fmt: skip
-        transient_samples={} if transients is None else {
+        first_cycle_ratio={
+            k: float(c[0] / c[1]) if c.size > 1 and c[1] > 0 else None for k, c in cycle_rms.items()
+        },  # fmt: skip
+        transient_samples={}
+        if transients is None
+        else {
             k: min(r.t.shape[0], 2 * cycle_length(r)) for k, r in transients.results.items()
         },  # fmt: skip
         **fair,

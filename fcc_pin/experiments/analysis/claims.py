@@ -200,7 +200,9 @@ def _max_error_claim(reproduction: Reproduction) -> list[Claim]:
         parts.append(
             "TDC has the same start transient (max "
             + ", ".join(num(x) for x in np.max(np.abs(tdc.error), axis=0)[:n])
-            + " rad at t = " + ", ".join(f"{x:.3f}" for x in t_at) + " s)"
+            + " rad at t = "
+            + ", ".join(f"{x:.3f}" for x in t_at)
+            + " s)"
         )
     parts += [
         "it depends on the initial history the paper does not state (ours: "
@@ -261,8 +263,10 @@ def _under_friction_claims(metrics: _ByScenario) -> list[Claim]:
             ratio = {f: np.asarray(getattr(by["fcc"], f)) / np.asarray(getattr(by[other], f))
                      for f in ("MAV", "RMS", "Var")}  # fmt: skip
             ok &= all(bool(np.all(r < 1)) for r in ratio.values())
-            parts.append(f"`{s}` FCC / {label}: " + "; ".join(
-                f"{f} {', '.join(f'{x:.2f}' for x in r)}" for f, r in ratio.items()))
+            parts.append(
+                f"`{s}` FCC / {label}: "
+                + "; ".join(f"{f} {', '.join(f'{x:.2f}' for x in r)}" for f, r in ratio.items())
+            )
         rows.append(claim_row(claim, "4.1", quote, " · ".join(parts), bool(ok)))
     return rows
 

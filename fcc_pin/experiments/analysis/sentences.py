@@ -58,15 +58,21 @@ def transient_sentences(transients: Transients) -> tuple[str, ...]:
     )
     steady = []
     for scenario in transients.scenarios():
-        last = {st: transients.metrics[(st, scenario, "fcc")].cycle_rms[-1].mean()
-                for st in transients.starts() if (st, scenario, "fcc") in transients.metrics}
+        last = {
+            st: transients.metrics[(st, scenario, "fcc")].cycle_rms[-1].mean()
+            for st in transients.starts()
+            if (st, scenario, "fcc") in transients.metrics
+        }
         if len(last) > 1:
             lo, hi = min(last.values()), max(last.values())
             steady.append(f"`{scenario}` {hi / lo:.2f}×" if lo > 0 else f"`{scenario}` —")
     if steady:
-        out.append("FCC's periodic steady state depends on the start: its last-cycle RMS "
-                   "(mean of joints) differs between starts by " + ", ".join(steady)
-                   + " (largest / smallest).")
+        out.append(
+            "FCC's periodic steady state depends on the start: its last-cycle RMS "
+            "(mean of joints) differs between starts by "
+            + ", ".join(steady)
+            + " (largest / smallest)."
+        )
     return tuple(out)
 
 
