@@ -345,8 +345,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="skip the open-choice studies (the default; kept for old scripts)")
     rep.add_argument("--quick", action="store_true", help="shorter open-choice studies")
     rep.add_argument("--retune", action="store_true",
-                     help="rerun the equal-budget tuning and the three verdicts (≈ 20-40 min "
-                          "on 2 cores) instead of reading the package's cache")  # fmt: skip
+                     help="rerun the equal-budget tuning and the three verdicts (≈ 1300 "
+                          "runs, ≈ 13 min on one worker) instead of reading the package's "
+                          "cache")  # fmt: skip
     rep.set_defaults(func=_cmd_reproduce)
 
     rob = sub.add_parser("robustness", help="TDC/NTSM/FCC under sensors, friction, disturbances")

@@ -167,6 +167,7 @@ def _fair_verdicts(base: RunConfig, session: Session, retune: bool, say: Progres
     from fcc_pin.errors import ConfigError
     from fcc_pin.experiments.sweep import ProgressBar
     from fcc_pin.experiments.tuning import TuningProtocol, load_tuning, run_tuning, save_tuning
+    from fcc_pin.experiments.tuning.protocol import RUN_SECONDS
     from fcc_pin.experiments.tuning.verdicts import load_verdicts, run_verdicts, save_verdicts
 
     if not retune:
@@ -176,7 +177,9 @@ def _fair_verdicts(base: RunConfig, session: Session, retune: bool, say: Progres
             return str(exc)
     protocol = TuningProtocol()
     mark = time.perf_counter()
-    say(f"retuning: {protocol.n_runs()} runs of the equal-budget protocol")
+    minutes = protocol.n_runs() * RUN_SECONDS / 60 / max(1, session.workers)
+    say(f"retuning: {protocol.n_runs()} runs of the equal-budget protocol, "
+        f"≈ {minutes:.0f} min at ≈ {RUN_SECONDS:g} s a run per worker")  # fmt: skip
     bar = ProgressBar()
     try:
         tuning = run_tuning(protocol, base, session=session, progress=bar)

@@ -214,7 +214,8 @@ def _delay_text(d: Mapping[str, Any] | None) -> list[str]:
         "Aligning the "
         "torque with the delayed reading does not help at this M̄: u_(k−2) puts a root at "
         "z = −1 for every r, and (u_(k−2) + u_(k−3))/2 lengthens the loop's delay and "
-        "makes its slow mode unstable. A smaller M̄ alone fails the other way (the slow "
+        "makes its slow mode unstable (`scripts/tde_pairing.py` runs both). A smaller M̄ "
+        "alone fails the other way (the slow "
         "TDE mode needs M̄ above ≈ L·M·K_P/K_D): the window opens for smaller k1, k2. The "
         "tuning therefore searches M̄, k1 and k2 for every law that has them, under both "
         "sensings.",
