@@ -33,13 +33,16 @@ def _fmt_pair(values: Sequence[float], digits: int = 1) -> str:
 
 
 def headline(findings: Findings) -> list[str]:
-    """Five one-line results, each computed from ``findings`` (Markdown bullets).
+    """One-line results, each computed from ``findings`` (Markdown bullets).
 
     1. FCC's variance improvement over TDC per scenario, ours against the paper's;
     2. how many of the paper's testable claims hold;
-    3. the best controller per friction scenario by mean RMS, and FCC's rank;
-    4. FCC against TDC by RMS on every joint;
-    5. the model check's finding about the paper's closed form.
+    3. the best controller per friction scenario by mean RMS, and FCC's rank (the
+       paper's parameters);
+    4. FCC against TDC by RMS on every joint (the paper's parameters);
+    5. the controller comparisons judged three times (paper's parameters / equal tuning,
+       ideal / equal tuning, realistic), when the findings carry them;
+    6. the model check's finding about the paper's closed form.
     """
     rep = findings.reproduction
     lines = []
@@ -62,21 +65,62 @@ def headline(findings: Findings) -> list[str]:
         rank = ranked.index("fcc") + 1 if "fcc" in ranked else None
         best.append(f"`{scenario}` {controller_label(ranked[0])}"
                     + (f" (FCC {rank} of {len(ranked)})" if rank else ""))  # fmt: skip
-    lines.append("- Lowest mean RMS at the published or protocol-tuned settings, ideal "
-                 "sensing: " + "; ".join(best) + ".")  # fmt: skip
+    lines.append("- Lowest mean RMS with the paper's parameters (FCC as published with our "
+                 "default η = 2000; the baselines at defaults tuned for RMS on these cases), "
+                 "ideal sensing: " + "; ".join(best) + ".")  # fmt: skip
     ratios = [
         float(np.max(np.asarray(by["fcc"].RMS) / np.asarray(by["tdc"].RMS)))
         for by in rep.metrics.values()
         if "fcc" in by and "tdc" in by
     ]
     if ratios:
-        lines.append(f"- FCC's RMS is at most {max(ratios):.3f}× TDC's on every joint in "
-                     "every scenario (the paper's central claim holds).")  # fmt: skip
+        lines.append(f"- With the paper's parameters FCC's RMS is at most {max(ratios):.3f}× "
+                     "TDC's on every joint in every scenario (the paper's central claim "
+                     "holds there).")  # fmt: skip
+    lines += _verdicts_line(findings)
     check = findings.model_check
     if check is not None:
         lines.append(f"- The paper's closed form (eqs. 38–41) against Pinocchio: "
                      f"{_model_check_line(check)}.")  # fmt: skip
     return lines
+
+
+def _verdicts_line(findings: Findings) -> list[str]:
+    """The three verdicts in one line: how many comparisons hold, and FCC against NTSM."""
+    data = findings.verdicts
+    if data is None:
+        return []
+    counts = []
+    for k, label in enumerate(data.labels):
+        tested = [r.holds[k] for r in data.rows if r.holds[k] is not None]
+        counts.append(f"{label} {sum(bool(h) for h in tested)}/{len(tested)}")
+    line = ("- The claims comparing controllers, judged three times by the same code (report "
+            "§6.4): " + "; ".join(counts) + " hold")  # fmt: skip
+    ntsm = next((r for r in data.rows if r.claim.startswith("`normal`: FCC tracks better than "
+                                                             "NTSM")), None)  # fmt: skip
+    if ntsm is not None:
+        line += "; `normal`, FCC better than NTSM: " + " / ".join(
+            yes_no(h).strip("*") for h in ntsm.holds)
+    return [line + "."]
+
+
+def _verdicts_section(findings: Findings) -> list[str]:
+    """The three verdicts of every controller comparison, numbered as in the report."""
+    data = findings.verdicts
+    if data is None:
+        return []
+    rows = [(r.number, r.claim, r.where, *(yes_no(h) for h in r.holds),
+             r.change(data.conditions)) for r in data.rows]  # fmt: skip
+    return [
+        "## Three verdicts per comparison",
+        "",
+        "Every claim that compares controllers, judged with the paper's parameters and with "
+        "every compared controller tuned by one protocol under ideal and under realistic "
+        "sensing (the report's §6.4 gives the protocol, the tuned parameters and the runs).",
+        "",
+        table(("#", "claim", "section", *data.labels, "changes with"), rows),
+        "",
+    ]
 
 
 def _model_check_line(check: object) -> str:
@@ -133,6 +177,7 @@ def results_page(findings: Findings) -> str:
         "",
         table(("claim", "section", "measured", "holds"), verdicts),
         "",
+        *_verdicts_section(findings),
         "## Our reproduction criteria (not the paper's claims)",
         "",
         table(("criterion", "measured", "holds"), ours),

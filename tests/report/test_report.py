@@ -494,7 +494,7 @@ def test_input_claims_recomputed(written: dict) -> None:
 
     trio = ("tdc", "ntsm", "fcc")
     cases = (("`none`: FCC's control inputs", "none", ("fcc",), False),
-             ("`none`: NTSM avoids", "none", ("ntsm",), False),
+             ("`none`: NTSM is “avoiding control jitter”", "none", ("ntsm",), False),
              ("`normal`: FCC's input is smooth", "normal", ("fcc",), True),
              ("`significant`: all three inputs", "significant", trio, True))  # fmt: skip
     for prefix, scenario, names, bounded in cases:
