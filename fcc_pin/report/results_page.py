@@ -37,12 +37,11 @@ def headline(findings: Findings) -> list[str]:
 
     1. FCC's variance improvement over TDC per scenario, ours against the paper's;
     2. how many of the paper's testable claims hold;
-    3. the best controller per friction scenario by mean RMS, and FCC's rank (the
-       paper's parameters);
-    4. FCC against TDC by RMS on every joint (the paper's parameters);
-    5. the controller comparisons judged three times (paper's parameters / equal tuning,
+    3. the best controller per friction scenario by mean RMS, FCC's rank, and FCC
+       against TDC by RMS on every joint (all with the paper's parameters);
+    4. the controller comparisons judged three times (paper's parameters / equal tuning,
        ideal / equal tuning, realistic), when the findings carry them;
-    6. the model check's finding about the paper's closed form.
+    5. the model check's finding about the paper's closed form.
     """
     rep = findings.reproduction
     lines = []
@@ -65,18 +64,16 @@ def headline(findings: Findings) -> list[str]:
         rank = ranked.index("fcc") + 1 if "fcc" in ranked else None
         best.append(f"`{scenario}` {controller_label(ranked[0])}"
                     + (f" (FCC {rank} of {len(ranked)})" if rank else ""))  # fmt: skip
-    lines.append("- Lowest mean RMS with the paper's parameters (FCC as published with our "
-                 "default η = 2000; the baselines at defaults tuned for RMS on these cases), "
-                 "ideal sensing: " + "; ".join(best) + ".")  # fmt: skip
     ratios = [
         float(np.max(np.asarray(by["fcc"].RMS) / np.asarray(by["tdc"].RMS)))
         for by in rep.metrics.values()
         if "fcc" in by and "tdc" in by
     ]
-    if ratios:
-        lines.append(f"- With the paper's parameters FCC's RMS is at most {max(ratios):.3f}× "
-                     "TDC's on every joint in every scenario (the paper's central claim "
-                     "holds there).")  # fmt: skip
+    central = (f"; FCC's RMS is at most {max(ratios):.3f}× TDC's on every joint in every "
+               "scenario (the paper's central claim holds there)" if ratios else "")  # fmt: skip
+    lines.append("- Lowest mean RMS with the paper's parameters (FCC as published with our "
+                 "default η = 2000; the baselines at defaults tuned for RMS on these cases), "
+                 "ideal sensing: " + "; ".join(best) + central + ".")  # fmt: skip
     lines += _verdicts_line(findings)
     check = findings.model_check
     if check is not None:

@@ -42,5 +42,5 @@ def test_readme_headline_is_current(page):
 
 def test_the_page_has_no_wall_time(page):
     assert " s in total" not in page and "wall" not in page.lower()
-    assert len(headline_of(page)) == 6  # five results and the three verdicts' line
+    assert len(headline_of(page)) == 5  # the issue's five lines, the three verdicts' among them
     assert "## Three verdicts per comparison" in page
