@@ -112,6 +112,18 @@ class Transients:
         have = {k[1] for k in self.metrics}
         return [s for s in SCENARIOS if s in have]
 
+    def last_cycle_rms(self, scenario: str, name: str) -> dict[str, float]:
+        """``name``'s RMS over the last whole reference period per start (rad, mean of joints).
+
+        Starts whose run is shorter than one period have no such cycle and are left out.
+        """
+        out = {}
+        for st in self.starts():
+            m = self.metrics.get((st, scenario, name))
+            if m is not None and len(m.cycle_rms):
+                out[st] = float(m.cycle_rms[-1].mean())
+        return out
+
     def to_json(self) -> dict[str, object]:
         """The metrics as a JSON document (``inf`` as ``null``)."""
 

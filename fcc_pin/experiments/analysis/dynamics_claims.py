@@ -121,9 +121,9 @@ def _clip_text(transients: Transients, start: str, scenario: str) -> str:
 
 def steady_state_text(transients: Transients, scenario: str, name: str = "fcc") -> str:
     """``name``'s last-cycle RMS (mean of joints) from every start: its steady state."""
-    m = transients.metrics
-    vals = {st: float(m[(st, scenario, name)].cycle_rms[-1].mean())
-            for st in transients.starts() if (st, scenario, name) in m}  # fmt: skip
+    vals = transients.last_cycle_rms(scenario, name)
+    if not vals:
+        return "not measured (the runs are shorter than one reference period)"
     return ", ".join(f"`{st}` {num(v)}" for st, v in vals.items()) + " rad"
 
 

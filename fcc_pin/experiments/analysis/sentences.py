@@ -58,11 +58,7 @@ def transient_sentences(transients: Transients) -> tuple[str, ...]:
     )
     steady = []
     for scenario in transients.scenarios():
-        last = {
-            st: transients.metrics[(st, scenario, "fcc")].cycle_rms[-1].mean()
-            for st in transients.starts()
-            if (st, scenario, "fcc") in transients.metrics
-        }
+        last = transients.last_cycle_rms(scenario, "fcc")
         if len(last) > 1:
             lo, hi = min(last.values()), max(last.values())
             steady.append(f"`{scenario}` {hi / lo:.2f}×" if lo > 0 else f"`{scenario}` —")
