@@ -9,13 +9,14 @@ import time
 import warnings
 from collections.abc import Sequence
 
+from fcc_pin import progress as _bars
 from fcc_pin.config import config_to_dict, load_config
 from fcc_pin.errors import FccPinError
 from fcc_pin.version import __version__
 
 
 def _progress(message: str) -> None:
-    print(message, file=sys.stderr, flush=True)
+    _bars.message(message)
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
@@ -43,10 +44,18 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from fcc_pin.experiments.metrics import compute_metrics
-    from fcc_pin.loop.simulation import simulate
+    from fcc_pin.model.robot import load_robot_from_config
+    from fcc_pin.runs.estimate import estimate_seconds
 
     config = load_config(args.config, args.set)
-    result = simulate(config)
+    robot = load_robot_from_config(config.robot)
+    # The estimate comes first, before the loop compiles or allocates anything (and
+    # before a refusal for memory, which follows it).
+    _bars.announce("simulate", estimate_seconds([config], robot=robot))
+    from fcc_pin.loop.simulation import simulate
+
+    with _bars.bar(config.n_steps, unit="period", desc="simulate") as update:
+        result = simulate(config, robot=robot, progress=update if update.shown else None)
     metrics = compute_metrics(result)
     if args.save:
         result.save(args.save)
@@ -119,7 +128,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from fcc_pin.experiments.sweep import ProgressBar, build_spec
+    from fcc_pin.experiments.sweep import build_spec
     from fcc_pin.pipeline import sweep
 
     base = load_config(args.config, args.set)
@@ -132,11 +141,14 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         sample_seed=args.sample_seed,
         seeds=args.seeds,
     )
-    bar = ProgressBar()
+    bars: list[_bars.Bar] = []
     where = args.scheduler or (f"{args.workers} local workers" if args.workers else "local workers")
 
+    def update(done: int, total: int) -> None:
+        bars[0](done, total)
+
     def start(todo: int, done: int) -> None:
-        bar.initial = done
+        bars.append(_bars.bar(todo, unit="run", desc="sweep", initial=done))
         _progress(
             f"sweep: {todo + done} points, {todo} to run ({done} already done) on {where} "
             f"→ {args.out}/"
@@ -152,11 +164,12 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             workers=args.workers,
             scheduler=args.scheduler,
             batch_size=args.batch_size,
-            progress=bar,
+            progress=update,
             on_start=start,
         )
     finally:
-        bar.close()
+        for bar in bars:
+            bar.close()
     print(run.summary())
     for path in figures:
         print(f"wrote {path}")
@@ -243,7 +256,6 @@ def _cmd_identify(args: argparse.Namespace) -> int:
                                                  body["rms_rigid_body_after"], strict=True))
     return _print_result(result, args, table, paths)
 def _cmd_tune(args: argparse.Namespace) -> int:
-    from fcc_pin.experiments.sweep import ProgressBar
     from fcc_pin.experiments.tuning import DEFAULT_PATH, TuningProtocol, run_tuning, save_tuning
     from fcc_pin.experiments.tuning.summary import format_tuning
 
@@ -252,12 +264,9 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     where = args.scheduler or f"{args.workers or 'all'} local workers"
     _progress(f"tune: {protocol.n_runs()} runs ({protocol.budget} parameter sets × "
               f"{len(protocol.cases)} cases per controller and sensing) on {where}")  # fmt: skip
-    bar = ProgressBar()
-    try:
+    with _bars.bar(protocol.n_runs(), unit="run", desc="tune") as bar:
         result = run_tuning(protocol, workers=args.workers, scheduler=args.scheduler,
                             progress=bar)  # fmt: skip
-    finally:
-        bar.close()
     path = save_tuning(result, args.out or DEFAULT_PATH)
     print(format_tuning(result))
     print(f"wrote {path}")
@@ -265,19 +274,14 @@ def _cmd_tune(args: argparse.Namespace) -> int:
 
 
 def _cmd_verdicts(args: argparse.Namespace) -> int:
-    from fcc_pin.experiments.sweep import ProgressBar
     from fcc_pin.experiments.tuning import DEFAULT_PATH, load_tuning
     from fcc_pin.experiments.tuning.verdicts import format_verdicts, run_verdicts, save_verdicts
     from fcc_pin.runs import Session
 
     tuning = load_tuning(args.tuned or DEFAULT_PATH)
-    bar = ProgressBar()
     started = time.perf_counter()
-    try:
-        with Session(args.jobs or None) as session:
-            data = run_verdicts(tuning, session=session, progress=bar)
-    finally:
-        bar.close()
+    with Session(args.jobs or None) as session, _bars.bar(0, unit="run", desc="verdicts") as bar:
+        data = run_verdicts(tuning, session=session, progress=bar)
     print(format_verdicts(data))
     print(f"wrote {save_verdicts(data, *([args.out] if args.out else []))}")
     _progress(f"verdicts in {time.perf_counter() - started:.0f} s")
@@ -469,10 +473,21 @@ def _show_warning(message, category, filename, lineno, file=None, line=None) -> 
     print(f"fcc-pin: warning: {message}", file=sys.stderr)
 
 
+def add_quiet(parser: argparse.ArgumentParser) -> None:
+    """Give every command ``--quiet``: no estimate line, progress bar or status line."""
+    for action in parser._subparsers._group_actions if parser._subparsers else ():  # noqa: SLF001
+        for command in getattr(action, "choices", {}).values():
+            command.add_argument("--quiet", action="store_true",
+                                 help="no time estimate, progress bar or status line")  # fmt: skip
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``fcc-pin`` console script."""
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    add_quiet(parser)
+    args = parser.parse_args(argv)
     warnings.showwarning = _show_warning
+    _bars.configure(enabled=not args.quiet)
     try:
         return int(args.func(args))
     except FccPinError as exc:
@@ -481,6 +496,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("fcc-pin: interrupted", file=sys.stderr)
         return 130
+    finally:
+        _bars.configure(enabled=False)
 
 
 if __name__ == "__main__":  # pragma: no cover

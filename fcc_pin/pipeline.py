@@ -34,12 +34,29 @@ from fcc_pin.experiments.reproduce import (
     write_reproduction,
 )
 from fcc_pin.experiments.robustness import Robustness
-from fcc_pin.runs import Job, Session
+from fcc_pin.progress import Bar, bar
+from fcc_pin.runs import Job, RunOutcome, Session
+from fcc_pin.runs.estimate import announce_runs
 
 __all__ = ["reproduce", "robustness", "stability", "sweep"]
 
 Progress = Callable[[str], None]
 """Called with one-line progress messages."""
+
+
+def _counted(
+    on_run: Callable[[Any, RunOutcome], None], update: Bar, total: int
+) -> Callable[[Any, RunOutcome], None]:
+    """``on_run`` of :meth:`~fcc_pin.runs.Session.results` that also moves a bar."""
+    done = 0
+
+    def both(key: Any, outcome: RunOutcome) -> None:
+        nonlocal done
+        done += 1
+        on_run(key, outcome)
+        update(done, total)
+
+    return both
 
 
 def reproduce(
@@ -103,7 +120,10 @@ def reproduce(
             configs = {**{("paper", *k): c for k, c in paper.items()},
                        **{("transient", *k): c for k, c in starts.items()},
                        **{("sub-step check", *k): c for k, c in fine.items()}}  # fmt: skip
-            results = session.results(configs, run_progress(progress, len(configs)))
+            announce_runs("reproduce", list(configs.values()), session)
+            with bar(len(configs), unit="run", desc="reproduce") as update:
+                results = session.results(configs, _counted(run_progress(progress, len(configs)),
+                                                           update, len(configs)))  # fmt: skip
             part = {name: {k[1:]: r for k, r in results.items() if k[0] == name}
                     for name in ("paper", "transient", "sub-step check")}  # fmt: skip
             reproduction = reproduction_from(base, part["paper"])

@@ -12,6 +12,7 @@ from __future__ import annotations
 import functools
 import time
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numba
@@ -377,6 +378,7 @@ def simulate(
     *,
     robot: Robot | None = None,
     controller: Controller | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> Result:
     """Run one closed-loop simulation.
 
@@ -389,6 +391,8 @@ def simulate(
         robot: A robot already loaded for ``config.robot`` (saves reloading in sweeps).
         controller: A controller instance to use instead of ``config.controller``'s (it
             is reset first).
+        progress: Called as ``progress(done, total)`` in control periods after each
+            chunk (e.g. a :func:`fcc_pin.progress.bar`); ``None`` costs nothing.
 
     Returns:
         The result, carrying the resolved ``config``.
@@ -398,11 +402,17 @@ def simulate(
             run that would not fit in memory.
         SimulationDivergedError: When the state becomes non-finite or runs away.
     """
-    return run_prepared(prepare_run(config, robot, controller))
+    return run_prepared(prepare_run(config, robot, controller), progress)
 
 
-def run_prepared(run: PreparedRun) -> Result:
+def run_prepared(
+    run: PreparedRun, progress: Callable[[int, int], None] | None = None
+) -> Result:
     """Run the loop of one prepared run (see :func:`simulate`).
+
+    Args:
+        run: The prepared run.
+        progress: ``progress(done, total)`` in control periods after each chunk.
 
     Raises:
         SimulationDivergedError: When the state becomes non-finite or runs away.
@@ -434,6 +444,8 @@ def run_prepared(run: PreparedRun) -> Result:
                 checked = j + 1
         check_block(q_log, dq_log, u_log, checked, m, period, max_velocity, names, k0)
         run.recorder.commit(k0, m, period, controller.log)
+        if progress is not None:
+            progress(k0 + m, n_steps)
     return finish_run(run, time.perf_counter() - started)
 
 

@@ -6,7 +6,8 @@ runs are computed once.
 :func:`plan_batches` cuts runs into batches of similar ones (same robot, engine,
 integrator, sub-steps, period, duration and controller: :func:`similarity_key`), which
 run in lockstep on :func:`~fcc_pin.loop.batch.simulate_batch`, the most expensive batch
-(:func:`run_cost`) first so that the workers finish together.
+(:func:`~fcc_pin.progress.run_cost`, the cost model of :mod:`fcc_pin.progress`,
+re-exported here) first so that the workers finish together.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from typing import Any
 
 from fcc_pin.config import config_hash
 from fcc_pin.errors import ConfigError
+from fcc_pin.progress import INTEGRATOR_COST, PERIOD_OVERHEAD, run_cost
 
 __all__ = [
     "BATCHES_PER_WORKER",
@@ -66,29 +68,6 @@ def similarity_key(data: Mapping[str, Any]) -> tuple[str, ...]:
         str(sim.get("duration", 20.0)),
         str(section(data, "controller").get("name", "fcc")),
     )
-
-
-INTEGRATOR_COST: dict[str, float] = {"semi-implicit-euler": 1.0, "rk4": 3.7, "sticking": 1.2}
-"""Loop time per sub-step relative to semi-implicit Euler (measured at 10 sub-steps)."""
-
-PERIOD_OVERHEAD = 2.0
-"""Per-period cost of the controller and sensing, in semi-implicit-Euler sub-steps."""
-
-
-def run_cost(data: Mapping[str, Any]) -> float:
-    """Relative cost of a run, for scheduling the longest batches first.
-
-    Proportional to the control periods times the work per period: a fixed
-    :data:`PERIOD_OVERHEAD` plus the sub-steps weighted by :data:`INTEGRATOR_COST`
-    (0 for a config whose numbers cannot be read).
-    """
-    plant, sim = section(data, "plant"), section(data, "sim")
-    factor = INTEGRATOR_COST.get(str(plant.get("integrator", "sticking")), 1.0)
-    try:
-        steps = float(sim.get("duration", 20.0)) / float(sim.get("period", 1e-3))
-        return steps * (PERIOD_OVERHEAD + factor * float(sim.get("substeps", 10)))
-    except (TypeError, ValueError, ZeroDivisionError):
-        return 0.0
 
 
 def default_batch_size(n_points: int, workers: int) -> int:

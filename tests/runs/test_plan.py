@@ -43,10 +43,10 @@ def test_the_most_expensive_batch_goes_first():
     datas = [short, long_euler, long_rk4]
     batches = plan_batches(datas, workers=3, batch_size=1)
     assert batches == [[2], [1], [0]]
-    # 20 000 periods × (2 + 3.7 × 50) and (2 + 1.0 × 10); 1 000 × (2 + 1.2 × 10)
-    assert run_cost(long_rk4) == pytest.approx(20_000 * (2 + 3.7 * 50))
+    # 20 000 periods × (2 + 5.0 × 50) and (2 + 1.0 × 10); 1 000 × (2 + 0.7 × 10)
+    assert run_cost(long_rk4) == pytest.approx(20_000 * (2 + 5.0 * 50))
     assert run_cost(long_euler) == pytest.approx(20_000 * 12.0)
-    assert run_cost(short) == pytest.approx(1_000 * 14.0)
+    assert run_cost(short) == pytest.approx(1_000 * 9.0)
     assert run_cost({"sim": {"period": 0.0}}) == 0.0
 
 

@@ -9,7 +9,6 @@ on local processes or Dask, outcomes as :class:`fcc_pin.runs.RunOutcome`).
 - :mod:`~fcc_pin.experiments.sweep.store`: the resumable output directory.
 - :mod:`~fcc_pin.experiments.sweep.table`: ``sweep.csv`` and the figures' metric.
 - :mod:`~fcc_pin.experiments.sweep.run`: :func:`run_sweep`, all of it in one call.
-- :mod:`~fcc_pin.experiments.sweep.progress`: the command line's progress bar.
 
 Example::
 
@@ -22,14 +21,12 @@ Example::
     print(sweep.summary())
 """
 
-from fcc_pin.experiments.sweep.progress import ProgressBar
 from fcc_pin.experiments.sweep.run import SweepRun, run_sweep
 from fcc_pin.experiments.sweep.spec import Point, SweepSpec, build_spec, expand
 from fcc_pin.experiments.sweep.table import check_metric, metric_label, metric_value
 
 __all__ = [
     "Point",
-    "ProgressBar",
     "SweepRun",
     "SweepSpec",
     "build_spec",

@@ -13,6 +13,7 @@ from fcc_pin.config import RunConfig
 from fcc_pin.experiments.sweep.spec import Point, SweepSpec, expand
 from fcc_pin.experiments.sweep.store import SweepStore, sweep_header
 from fcc_pin.runs import STATUSES, RunOutcome, Session, check_options
+from fcc_pin.runs.estimate import announce_runs
 
 __all__ = ["SweepRun", "run_sweep"]
 
@@ -107,6 +108,7 @@ def run_sweep(
         todo = [p for p in points if p.index not in outcomes]
         if on_start is not None:
             on_start(len(todo), len(outcomes))
+        announce_runs("sweep", [p.config for p in todo], session)
 
         def on_batch(indices: list[int], batch: list[RunOutcome]) -> None:
             pairs = [(todo[i].index, o) for i, o in zip(indices, batch, strict=True)]

@@ -31,6 +31,7 @@ from fcc_pin.experiments.reproduce import reproduction_configs
 from fcc_pin.experiments.transient import TransientMetrics, transient_configs, transient_metrics
 from fcc_pin.experiments.tuning.protocol import TuningResult
 from fcc_pin.runs import RunOutcome, Session
+from fcc_pin.runs.estimate import announce_runs
 
 __all__ = [
     "CONDITIONS",
@@ -212,6 +213,7 @@ def run_conditions(
             progress(len(done), len(keys))
 
     runner = Session(workers=1) if session is None else session
+    announce_runs("verdicts", [configs[k] for k in keys], runner)
     runner.run([configs[k] for k in keys], keep_results=True, on_batch=collect)
     out = {c: ConditionRuns(c, condition_parameters(tuning, c)) for c in conditions}
     for (condition, start, scenario, name), e in done.items():

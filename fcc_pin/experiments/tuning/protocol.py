@@ -39,6 +39,7 @@ from fcc_pin.experiments.tuning.cases import EVALUATION_CASES, TUNING_CASES, Cas
 from fcc_pin.experiments.tuning.space import SEARCH_SPACES, candidates, check_budget
 from fcc_pin.presets import SENSING_PRESETS
 from fcc_pin.runs import RunOutcome, Session
+from fcc_pin.runs.estimate import announce_runs
 
 __all__ = [
     "CHATTER_FACTOR",
@@ -391,8 +392,10 @@ def run_tuning(
     started = time.perf_counter()
     if session is None:
         with Session(workers, scheduler=scheduler) as own:
+            announce_runs("tune", configs, own)
             outcomes = own.run(configs, progress=progress)
     else:
+        announce_runs("tune", configs, session)
         outcomes = session.run(configs, progress=progress)
     n = len(protocol.cases)
     by_job = [outcomes[k * n : (k + 1) * n] for k in range(len(jobs))]

@@ -1,0 +1,93 @@
+"""The wall time of typed runs, calibrated on this machine before anything is compiled.
+
+:func:`estimate_seconds` loads each distinct robot once, times bare ``pinocchio.aba``
+calls on it (:func:`fcc_pin.progress.aba_seconds`, ≈ 1 ms) and prices the runs with
+the cost model of :mod:`fcc_pin.progress` — alone, or in lockstep batches shared by the
+workers. It allocates no run and compiles nothing, so it can be printed before a run of
+days starts.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from typing import Any
+
+from fcc_pin.config import RunConfig, config_to_dict
+from fcc_pin.progress import aba_seconds, announce, enabled, many_seconds, seconds_of
+
+__all__ = ["announce_runs", "estimate_seconds", "parallel_workers"]
+
+
+def parallel_workers(workers: int | None) -> int:
+    """Workers that really run at once: ``workers`` (``None``: every core), ≤ the cores."""
+    cores = os.cpu_count() or 1
+    return max(1, min(cores, cores if workers is None else workers))
+
+
+def estimate_seconds(
+    configs: Sequence[RunConfig],
+    workers: int | None = 1,
+    robot: Any = None,
+    *,
+    local: bool = True,
+) -> float:
+    """Estimated wall time (s) of ``configs``: one run alone, or many in batches.
+
+    Args:
+        configs: The runs (typed configs).
+        workers: Worker processes (``None``: one per core); capped at the cores.
+        robot: A loaded :class:`~fcc_pin.model.robot.Robot` of the first config's robot
+            (saves loading it again); other robots are loaded here.
+        local: The workers are this machine's processes (capped at its cores); a Dask
+            cluster's threads are taken as they are, at this machine's speed.
+
+    Returns:
+        Seconds; 0 for no run.
+    """
+    if not configs:
+        return 0.0
+    floors: dict[str, float] = {}
+    datas, floor_of = [], []
+    for config in configs:
+        data = config_to_dict(config)
+        key = repr(data.get("robot"))
+        if key not in floors:
+            if robot is None:
+                from fcc_pin.model.robot import load_robot_from_config
+
+                robot = load_robot_from_config(config.robot)
+            floors[key] = aba_seconds(robot.model)
+            robot = None
+        datas.append(data)
+        floor_of.append(floors[key])
+    if len(configs) == 1:
+        return seconds_of(datas[0], floor_of[0])
+    parallel = parallel_workers(workers) if local else max(1, workers or 1)
+    return many_seconds(datas, floor_of, parallel)
+
+
+def announce_runs(what: str, configs: Sequence[RunConfig], session: Any = None,
+                  workers: int | None = 1) -> float | None:  # fmt: skip
+    """Print the estimate line of ``configs`` (see :func:`fcc_pin.progress.announce`).
+
+    Nothing is computed while printing is off (a library call), so this costs nothing
+    there.
+
+    Args:
+        what: The command, e.g. ``"sweep"``.
+        configs: The runs about to start.
+        session: The :class:`~fcc_pin.runs.Session` that will run them (its workers, or
+            its Dask cluster's threads); ``None`` → ``workers``.
+        workers: Local worker processes when there is no session (``None``: every core).
+
+    Returns:
+        The estimate (s), or ``None`` when printing is off.
+    """
+    if not enabled() or not configs:
+        return None
+    local = session is None or session.kind != "dask"
+    parallel = workers if session is None else session.capacity()
+    seconds = estimate_seconds(configs, parallel, local=local)
+    announce(what, seconds)
+    return seconds
