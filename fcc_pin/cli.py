@@ -44,13 +44,15 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from fcc_pin.experiments.metrics import compute_metrics
+    from fcc_pin.loop.memory import check_run_memory
     from fcc_pin.model.robot import load_robot_from_config
     from fcc_pin.runs.estimate import estimate_seconds
 
     config = load_config(args.config, args.set)
     robot = load_robot_from_config(config.robot)
-    # The estimate comes first, before the loop compiles or allocates anything (and
-    # before a refusal for memory, which follows it).
+    # A run refused for memory says only that (one line); any other run prints its
+    # estimate before the loop compiles or allocates anything.
+    check_run_memory(config, robot.n_joints)
     _bars.announce("simulate", estimate_seconds([config], robot=robot))
     from fcc_pin.loop.simulation import simulate
 

@@ -68,7 +68,7 @@ def estimate_seconds(
 
 
 def announce_runs(what: str, configs: Sequence[RunConfig], session: Any = None,
-                  workers: int | None = 1) -> float | None:  # fmt: skip
+                  workers: int | None = 1, robot: Any = None) -> float | None:  # fmt: skip
     """Print the estimate line of ``configs`` (see :func:`fcc_pin.progress.announce`).
 
     Nothing is computed while printing is off (a library call), so this costs nothing
@@ -80,6 +80,7 @@ def announce_runs(what: str, configs: Sequence[RunConfig], session: Any = None,
         session: The :class:`~fcc_pin.runs.Session` that will run them (its workers, or
             its Dask cluster's threads); ``None`` → ``workers``.
         workers: Local worker processes when there is no session (``None``: every core).
+        robot: The first config's loaded robot (see :func:`estimate_seconds`).
 
     Returns:
         The estimate (s), or ``None`` when printing is off.
@@ -88,6 +89,6 @@ def announce_runs(what: str, configs: Sequence[RunConfig], session: Any = None,
         return None
     local = session is None or session.kind != "dask"
     parallel = workers if session is None else session.capacity()
-    seconds = estimate_seconds(configs, parallel, local=local)
+    seconds = estimate_seconds(configs, parallel, robot, local=local)
     announce(what, seconds)
     return seconds

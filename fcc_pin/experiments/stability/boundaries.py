@@ -29,6 +29,8 @@ from fcc_pin.experiments.stability.predict import Predictor
 from fcc_pin.experiments.stability.simulated import Evaluator, Point
 from fcc_pin.loop.simulation import resolve
 from fcc_pin.model.robot import load_robot_from_config
+from fcc_pin.progress import bar
+from fcc_pin.runs.estimate import announce_runs
 from fcc_pin.vectors import per_joint
 
 __all__ = [
@@ -256,6 +258,23 @@ def predictions(setup: Setup) -> tuple[dict[str, dict[str, Boundary]], dict[str,
     return predicted, radius
 
 
+def _announce(
+    setup: Setup, settings: StabilitySettings, searches: list[Search], region: bool
+) -> int:
+    """Print the estimate of the searches (and the grid) when enabled; the runs expected."""
+    from fcc_pin.experiments.stability.estimate import expected_configs, expected_runs
+    from fcc_pin.experiments.stability.region import GRID_ETAS, GRID_PERIODS, REGION_RTOL
+
+    extra: list[tuple[Point, int]] = []
+    if region:
+        per_period = expected_runs(Search("eta", 1.0, factor=4.0,
+                                          rtol=max(settings.rtol, REGION_RTOL)), settings.k)
+        extra.append((Point("fcc"), GRID_PERIODS * (GRID_ETAS + per_period)))  # fmt: skip
+    configs = expected_configs(setup.bases, searches, settings.k, settings.fixed_step, extra)
+    announce_runs("stability", configs, workers=settings.workers, robot=setup.robot)
+    return len(configs)
+
+
 def run_stability(
     base: RunConfig,
     settings: StabilitySettings | None = None,
@@ -284,15 +303,23 @@ def run_stability(
     evaluator = Evaluator(setup.bases, settings.fixed_step, settings.workers, progress)
     predicted, radius = predictions(setup) if settings.predict else ({}, {})
     searches = simulated_searches(setup, settings)
-    try:
-        simulated = run_searches(searches, evaluator, k=settings.k, progress=progress)
-        grid = None
-        if region:
-            from fcc_pin.experiments.stability.region import run_region
+    expected = _announce(setup, settings, searches, region)
+    with bar(expected, unit="run", desc="stability") as update:
 
-            grid = run_region(setup, settings, evaluator, simulated, progress)
-    finally:
-        evaluator.close()
+        def say(message: str) -> None:
+            if progress is not None:
+                progress(message)
+            update(evaluator.runs, max(expected, evaluator.runs))
+
+        try:
+            simulated = run_searches(searches, evaluator, k=settings.k, progress=say)
+            grid = None
+            if region:
+                from fcc_pin.experiments.stability.region import run_region
+
+                grid = run_region(setup, settings, evaluator, simulated, say)
+        finally:
+            evaluator.close()
     info = {
         "duration": settings.duration,
         "rtol": settings.rtol,

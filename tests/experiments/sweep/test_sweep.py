@@ -1,7 +1,6 @@
 """``fcc-pin sweep``: specs, storage, resuming, figures (the runs: tests/runs/)."""
 
 import csv
-import io
 import json
 import math
 import shutil
@@ -16,7 +15,7 @@ from fcc_pin import compute_metrics, load_config, simulate
 from fcc_pin.cli import main
 from fcc_pin.config import replace
 from fcc_pin.errors import ConfigError, SimulationDivergedError
-from fcc_pin.experiments.sweep import ProgressBar, build_spec, expand, run_sweep
+from fcc_pin.experiments.sweep import build_spec, expand, run_sweep
 from fcc_pin.experiments.sweep.sampling import SampleRange, draw_columns, latin_hypercube
 from fcc_pin.experiments.sweep.spec import parse_grid, split_values
 from fcc_pin.report.sweep_figures import aggregate, sweep_figure, write_sweep_figures
@@ -186,27 +185,6 @@ def counting_simulate_batch(monkeypatch):
 
     monkeypatch.setattr(batch_module, "simulate_batch", counted)
     return calls
-
-
-def test_progress_bar_redraws_on_a_terminal_and_prints_lines_elsewhere():
-    plain = io.StringIO()
-    bar = ProgressBar(initial=2, stream=plain, interval=0.0)
-    bar(1, 4)
-    bar(4, 4)
-    lines = plain.getvalue().splitlines()
-    assert len(lines) == 2 and "3/6" in lines[0] and "6/6 (100 %)" in lines[1]
-    assert "runs/min" in lines[0] and "ETA" in lines[0]
-
-    class Terminal(io.StringIO):
-        def isatty(self):
-            return True
-
-    tty = Terminal()
-    bar = ProgressBar(stream=tty)
-    bar(1, 2)
-    bar(2, 2)
-    bar.close()
-    assert tty.getvalue().count("\r") == 2 and tty.getvalue().endswith("\n")
 
 
 # ----------------------------------------------------------------------------- command line
