@@ -120,7 +120,8 @@ def reproduce(
             configs = {**{("paper", *k): c for k, c in paper.items()},
                        **{("transient", *k): c for k, c in starts.items()},
                        **{("sub-step check", *k): c for k, c in fine.items()}}  # fmt: skip
-            announce_runs("reproduce", list(configs.values()), session)
+            what = "reproduce (its runs, before the figures)"
+            announce_runs(what, list(configs.values()), session)
             with bar(len(configs), unit="run", desc="reproduce") as update:
                 results = session.results(configs, _counted(run_progress(progress, len(configs)),
                                                            update, len(configs)))  # fmt: skip

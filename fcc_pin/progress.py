@@ -51,6 +51,7 @@ __all__ = [
     "INTEGRATOR_COST",
     "PERIOD_OVERHEAD",
     "THRESHOLD",
+    "WORKER_START",
     "Bar",
     "aba_seconds",
     "announce",
@@ -90,6 +91,13 @@ BATCH_FACTOR: dict[str, float] = {"semi-implicit-euler": 0.32, "rk4": 0.32, "sti
 docs/sweeps.md's throughput (200 paper runs, one process): sticking 47.5 / 70.3 s,
 semi-implicit Euler 30.2 / 94.0 s; RK4 (four batched ABA per sub-step) is taken as
 semi-implicit Euler.
+"""
+
+WORKER_START = 3.0
+"""Seconds to start local worker processes (imports, the kernels' cache; in parallel).
+
+The stability evaluator measured ≈ 1.5 s per worker on the quiet 2-core machine; a busy
+machine takes longer, which the estimate does not see.
 """
 
 CALIBRATION_CALLS = 200

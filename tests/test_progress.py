@@ -103,7 +103,9 @@ def test_typed_configs_are_priced_with_the_same_model(fixed_floor):
     assert estimate_seconds([long]) / one == pytest.approx(10 * (2 + 0.7 * 20) / (2 + 0.7 * 10))
     many = estimate_seconds([base] * 6, workers=2)
     cores = min(2, os.cpu_count() or 1)
-    assert many == pytest.approx(6 * progress.BATCH_FACTOR["sticking"] * one / cores)
+    batched = 6 * progress.BATCH_FACTOR["sticking"] * one
+    assert many == pytest.approx(progress.WORKER_START + batched / cores)
+    assert estimate_seconds([base] * 6, workers=1) == pytest.approx(batched)  # in-process
 
 
 def test_the_calibration_times_real_aba_calls(paper_robot):

@@ -14,7 +14,14 @@ from collections.abc import Sequence
 from typing import Any
 
 from fcc_pin.config import RunConfig, config_to_dict
-from fcc_pin.progress import aba_seconds, announce, enabled, many_seconds, seconds_of
+from fcc_pin.progress import (
+    WORKER_START,
+    aba_seconds,
+    announce,
+    enabled,
+    many_seconds,
+    seconds_of,
+)
 
 __all__ = ["announce_runs", "estimate_seconds", "parallel_workers"]
 
@@ -39,8 +46,10 @@ def estimate_seconds(
         workers: Worker processes (``None``: one per core); capped at the cores.
         robot: A loaded :class:`~fcc_pin.model.robot.Robot` of the first config's robot
             (saves loading it again); other robots are loaded here.
-        local: The workers are this machine's processes (capped at its cores); a Dask
-            cluster's threads are taken as they are, at this machine's speed.
+        local: The workers are this machine's processes (capped at its cores; their
+            start-up, :data:`~fcc_pin.progress.WORKER_START`, is added when there are
+            several); a Dask cluster's threads are taken as they are (already started),
+            at this machine's speed.
 
     Returns:
         Seconds; 0 for no run.
@@ -63,8 +72,11 @@ def estimate_seconds(
         floor_of.append(floors[key])
     if len(configs) == 1:
         return seconds_of(datas[0], floor_of[0])
-    parallel = parallel_workers(workers) if local else max(1, workers or 1)
-    return many_seconds(datas, floor_of, parallel)
+    if not local:
+        return many_seconds(datas, floor_of, max(1, workers or 1))
+    processes = (os.cpu_count() or 1) if workers is None else workers
+    start = WORKER_START if processes > 1 else 0.0  # one worker runs in this process
+    return start + many_seconds(datas, floor_of, parallel_workers(workers))
 
 
 def announce_runs(what: str, configs: Sequence[RunConfig], session: Any = None,
