@@ -20,7 +20,9 @@ from fcc_pin.config import RunConfig, config_to_dict, override_changes
 from fcc_pin.controllers import CONTROLLERS
 from fcc_pin.experiments.metrics import Metrics, compute_metrics, improvement
 from fcc_pin.experiments.paper import default_base_config, scenario_config
+from fcc_pin.progress import bar
 from fcc_pin.runs import RunOutcome, Session
+from fcc_pin.runs.estimate import announce_runs
 
 CASES: dict[str, tuple[str, tuple[str, ...]]] = {
     "paper (normal friction)": ("eq. 41, Fv = Fc = 50, ideal sensing", ()),
@@ -139,17 +141,22 @@ def run_robustness(
     names = [c for c in (controllers or CONTROLLERS_STUDIED) if c in CONTROLLERS]
     configs = {(case, name): case_config(base, case, name) for case in cases for name in names}
     done = 0
+    session = Session(workers=1) if session is None else session
+    announce_runs("robustness", list(configs.values()), session)
+    update = bar(len(configs), unit="run", desc="robustness")
 
     def report(key: tuple[str, str], outcome: RunOutcome) -> None:
         nonlocal done
         done += 1
+        update(done, len(configs))
         if progress is not None and outcome.metrics is not None:
             rms = ", ".join(f"{x:.2e}" for x in outcome.metrics.RMS)
             progress(f"[{done}/{len(configs)}] {key[0]:<44} {key[1]:<5} RMS = {rms} rad")
 
     study = Robustness(base=base)
-    session = Session(workers=1) if session is None else session
-    for (case, name), result in session.results(configs, report).items():
+    with update:
+        results = session.results(configs, report)
+    for (case, name), result in results.items():
         study.metrics.setdefault(case, {})[name] = compute_metrics(result)
         study.saturated.setdefault(case, {})[name] = int(np.sum(result.saturation_count))
     return study

@@ -5,7 +5,9 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from fcc_pin.config import RunConfig, config_hash
+from fcc_pin.progress import bar
 from fcc_pin.runs import RunOutcome, Session
+from fcc_pin.runs.estimate import announce_runs
 
 __all__ = ["RunOutcome", "Runner"]
 
@@ -47,17 +49,21 @@ class Runner:
                 config that is not valid: a bug, never a result).
         """
         keys = list(self.jobs)
+        announce_runs("studies", [self.jobs[k] for k in keys], session)
+        update = bar(len(keys), unit="run", desc="studies")
 
         def finished(batch: list[int], outcomes: list[RunOutcome]) -> None:
             for i, outcome in zip(batch, outcomes, strict=True):
                 self.outcomes[keys[i]] = outcome
+            update(len(self.outcomes), len(keys))
             if progress is not None:
                 diverged = sum(o.diverged for o in outcomes)
                 first = self.labels[keys[batch[0]]]
                 progress(f"[{len(self.outcomes)}/{len(keys)}] study runs: a batch of "
                          f"{len(batch)} ({first} …), {diverged} diverged")  # fmt: skip
 
-        outcomes = session.run([self.jobs[k] for k in keys], on_batch=finished)
+        with update:
+            outcomes = session.run([self.jobs[k] for k in keys], on_batch=finished)
         for key, outcome in zip(keys, outcomes, strict=True):
             if outcome.status == "error":
                 raise RuntimeError(f"study run {self.labels[key]}: {outcome.error}")
