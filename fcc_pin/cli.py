@@ -51,9 +51,12 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     config = load_config(args.config, args.set)
     robot = load_robot_from_config(config.robot)
     # A run refused for memory says only that (one line); any other run prints its
-    # estimate before the loop compiles or allocates anything.
+    # estimate before the loop compiles or allocates anything. --write-log runs the
+    # loop a second time (every sample logged).
     check_run_memory(config, robot.n_joints)
-    _bars.announce("simulate", estimate_seconds([config], robot=robot))
+    if _bars.pending():
+        runs = 2 if args.write_log else 1
+        _bars.announce("simulate", runs * estimate_seconds([config], robot=robot))
     from fcc_pin.loop.simulation import simulate
 
     with _bars.bar(config.n_steps, unit="period", desc="simulate") as update:

@@ -98,7 +98,7 @@ def reproduce(
     """
     from fcc_pin.experiments import substep_check
     from fcc_pin.experiments.analysis import analyse
-    from fcc_pin.experiments.studies import run_studies
+    from fcc_pin.experiments.studies import run_studies, study_configs
     from fcc_pin.experiments.transient import transient_configs, transients_from
     from fcc_pin.model.check import check_model
     from fcc_pin.report import write_report
@@ -120,8 +120,12 @@ def reproduce(
             configs = {**{("paper", *k): c for k, c in paper.items()},
                        **{("transient", *k): c for k, c in starts.items()},
                        **{("sub-step check", *k): c for k, c in fine.items()}}  # fmt: skip
-            what = "reproduce (its runs, before the figures)"
-            announce_runs(what, list(configs.values()), session)
+            # The command's one estimate: these runs and the studies' (the figures,
+            # drawn by the same workers afterwards, are not in it).
+            todo = list(configs.values())
+            if studies:
+                todo += study_configs(base, quick)
+            announce_runs("reproduce (its runs, before the figures)", todo, session)
             with bar(len(configs), unit="run", desc="reproduce") as update:
                 results = session.results(configs, _counted(run_progress(progress, len(configs)),
                                                            update, len(configs)))  # fmt: skip

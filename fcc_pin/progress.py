@@ -11,14 +11,19 @@ Three parts, a shared leaf below every stage (it imports nothing of ``fcc_pin`` 
   :func:`aba_seconds` times :data:`CALIBRATION_CALLS` bare ``pinocchio.aba`` calls on
   the run's model (≈ 1 ms), and a unit costs :data:`ABA_PER_UNIT` of them
   (:func:`seconds_of`). Runs in lockstep batches cost :data:`BATCH_FACTOR` of that per
-  run, and workers share the sum (:func:`many_seconds`).
+  run, and workers share the sum (:func:`many_seconds`). A busy machine gives each
+  process only a share of a core, measured over :data:`SHARE_WINDOW` (:func:`share_now`,
+  :func:`cpu_share`), which divides the time.
   :func:`fcc_pin.runs.estimate.estimate_seconds` does all of it for typed configs.
 - **What the user sees**, only after :func:`configure` enabled it (the command line does,
   unless ``--quiet``; a library call prints nothing): :func:`announce` prints one line on
   stderr, ``fcc-pin: <what>: about 3 h 10 min of wall time (estimated …)``, when the
-  estimate exceeds :data:`THRESHOLD` seconds, before the work starts; :func:`bar` draws a
-  tqdm progress bar with an ETA, only when the stream is a terminal; :func:`message`
-  prints a status line without breaking an open bar.
+  estimate exceeds :data:`THRESHOLD` seconds, before the work starts — once per command:
+  the first estimate made after :func:`configure` is the command's, so a stage that
+  announces its own runs inside a larger command (the studies inside ``reproduce
+  --studies``) stays silent; :func:`bar` draws a tqdm progress bar with an ETA, only when
+  the stream is a terminal; :func:`message` prints a status line without breaking an
+  open bar.
 
 Any long loop can use the same API (e.g. ``fcc-pin benchmark``)::
 
@@ -38,6 +43,7 @@ Any long loop can use the same API (e.g. ``fcc-pin benchmark``)::
 from __future__ import annotations
 
 import math
+import os
 import sys
 import time
 from collections.abc import Mapping, Sequence
@@ -50,6 +56,7 @@ __all__ = [
     "CALIBRATION_CALLS",
     "INTEGRATOR_COST",
     "PERIOD_OVERHEAD",
+    "SHARE_WINDOW",
     "THRESHOLD",
     "WORKER_START",
     "Bar",
@@ -57,13 +64,16 @@ __all__ = [
     "announce",
     "bar",
     "configure",
+    "cpu_share",
     "enabled",
     "estimate_line",
     "format_duration",
     "many_seconds",
     "message",
+    "pending",
     "run_cost",
     "seconds_of",
+    "share_now",
 ]
 
 INTEGRATOR_COST: dict[str, float] = {"semi-implicit-euler": 1.0, "rk4": 5.0, "sticking": 0.7}
@@ -102,6 +112,9 @@ machine takes longer, which the estimate does not see.
 
 CALIBRATION_CALLS = 200
 """Bare ``aba`` calls timed by :func:`aba_seconds` (≈ 1 ms)."""
+
+SHARE_WINDOW = 0.05
+"""Wall time (s) over which :func:`share_now` measures this process's share of a core."""
 
 THRESHOLD = 10.0
 """Estimates above this (s) are announced."""
@@ -158,6 +171,60 @@ def aba_seconds(model: Any, calls: int = CALIBRATION_CALLS) -> float:
             pin.aba(model, data, q, v, tau)
         best = min(best, (time.perf_counter() - started) / block)
     return best
+
+
+def share_now(model: Any, window: float = SHARE_WINDOW) -> float:
+    """Share of a core this process gets now (0 < share ≤ 1), measured.
+
+    Busy ``pinocchio.aba`` calls for ``window`` seconds of wall time, several scheduler
+    slices: the CPU time they got over the wall time they took. :func:`aba_seconds`
+    times bursts shorter than a slice, so it sees the machine's speed, not how busy it
+    is; this sees how busy it is.
+
+    Args:
+        model: A ``pinocchio.Model``.
+        window: Wall time (s) of the measurement.
+    """
+    import numpy as np
+    import pinocchio as pin
+
+    data = model.createData()
+    q, zero = pin.neutral(model), np.zeros(model.nv)
+    wall, cpu = time.perf_counter(), time.process_time()
+    while time.perf_counter() - wall < window:
+        for _ in range(20):
+            pin.aba(model, data, q, zero, zero)
+    share = (time.process_time() - cpu) / (time.perf_counter() - wall)
+    return min(1.0, max(share, 1e-3))
+
+
+def cpu_share(
+    processes: int = 1, alone: float = 1.0, load: float | None = None, cores: int | None = None
+) -> float:
+    """Share of a core each of ``processes`` busy processes about to start will get.
+
+    Other busy processes ``B`` on ``cores`` cores ``C`` give each of ``B + processes``
+    runnable ones ``C / (B + processes)`` of a core, at most one. ``B`` comes from the
+    share measured alone (:func:`share_now`), ``alone = C / (B + 1)``; when that is a
+    whole core (≥ 0.95: ``B ≤ C − 1``) from the 1-minute load average, at most ``C − 1``.
+
+    Args:
+        processes: The busy processes about to start (the workers; 1 alone).
+        alone: The share one process gets now (:func:`share_now`).
+        load: The load average (``None``: :func:`os.getloadavg`; 0 where there is none).
+        cores: Cores (``None``: :func:`os.cpu_count`).
+    """
+    cores = (os.cpu_count() or 1) if cores is None else cores
+    if alone < 0.95:
+        busy = cores / alone - 1.0
+    else:
+        if load is None:
+            try:
+                load = os.getloadavg()[0]
+            except (AttributeError, OSError):  # no load average on this system
+                load = 0.0
+        busy = min(cores - 1.0, load)
+    return min(1.0, cores / (busy + max(1, processes)))
 
 
 def seconds_of(data: Mapping[str, Any], aba_s: float, *, batched: bool = False) -> float:
@@ -228,6 +295,7 @@ class _Settings:
     enabled: bool = False
     stream: TextIO | None = None
     open_bars: int = 0
+    announced: bool = False
 
     def out(self) -> TextIO:
         return self.stream if self.stream is not None else sys.stderr
@@ -245,6 +313,7 @@ def configure(enabled: bool, stream: TextIO | None = None) -> None:
     """
     _SETTINGS.enabled = enabled
     _SETTINGS.stream = stream
+    _SETTINGS.announced = False
 
 
 def enabled() -> bool:
@@ -252,23 +321,40 @@ def enabled() -> bool:
     return _SETTINGS.enabled
 
 
+def pending() -> bool:
+    """Whether an estimate is still to be made: printing is on and none was made yet.
+
+    Callers skip the calibration and the pricing when this is false.
+    """
+    return _SETTINGS.enabled and not _SETTINGS.announced
+
+
 def announce(what: str, seconds: float, threshold: float = THRESHOLD) -> bool:
-    """Print :func:`estimate_line` when enabled and ``seconds`` > ``threshold``.
+    """Print :func:`estimate_line` when :func:`pending` and ``seconds`` > ``threshold``.
+
+    The first call after :func:`configure` is the command's estimate, printed or not
+    (≤ ``threshold``: the command is short); later calls print nothing.
 
     Returns:
         Whether the line was printed.
     """
-    if not _SETTINGS.enabled or not seconds > threshold:
+    if not pending():
         return False
-    stream = _SETTINGS.out()
-    print(estimate_line(what, seconds), file=stream, flush=True)
+    _SETTINGS.announced = True
+    if not seconds > threshold:
+        return False
+    _write(estimate_line(what, seconds))
     return True
 
 
 def message(text: str) -> None:
     """Print a status line on the stream when enabled (above an open bar)."""
-    if not _SETTINGS.enabled:
-        return
+    if _SETTINGS.enabled:
+        _write(text)
+
+
+def _write(text: str) -> None:
+    """One line on the stream, above an open bar (tqdm redraws it below)."""
     stream = _SETTINGS.out()
     if _SETTINGS.open_bars:
         from tqdm import tqdm
@@ -283,7 +369,9 @@ class Bar:
 
     A no-op unless printing is enabled (:func:`configure`) and the stream is a terminal;
     a context manager that closes the bar. ``done`` and ``total`` are absolute counts:
-    the bar jumps to ``initial + done`` of ``initial + total``.
+    the bar jumps to ``initial + done`` of ``initial + total``. A bar of unknown total
+    (0: the work's size is known only once it runs) opens at its first update, so an
+    estimate line printed in between comes first.
     """
 
     def __init__(self, total: float, unit: str, desc: str = "", initial: int = 0) -> None:
@@ -291,25 +379,33 @@ class Bar:
         self.initial = initial
         self.shown = _SETTINGS.enabled and bool(getattr(stream, "isatty", lambda: False)())
         self._tqdm: Any = None
-        if self.shown:
-            from tqdm import tqdm
+        self._args = (unit, desc)
+        if self.shown and total > 0:
+            self._open(total)
 
-            self._tqdm = tqdm(total=initial + total, unit=unit, desc=desc or None,
-                              initial=initial, file=stream, dynamic_ncols=True,
-                              unit_scale=total >= 1e5)  # fmt: skip
-            _SETTINGS.open_bars += 1
+    def _open(self, total: float) -> None:
+        from tqdm import tqdm
+
+        unit, desc = self._args
+        self._tqdm = tqdm(total=self.initial + total, unit=unit, desc=desc or None,
+                          initial=self.initial, file=_SETTINGS.out(), dynamic_ncols=True,
+                          unit_scale=total >= 1e5)  # fmt: skip
+        _SETTINGS.open_bars += 1
 
     def __call__(self, done: float, total: float) -> None:
         """Show ``done`` of ``total`` (without :attr:`initial`)."""
-        if self._tqdm is None:
+        if not self.shown:
             return
+        if self._tqdm is None:
+            self._open(total)
         whole = self.initial + total
         if self._tqdm.total != whole:
             self._tqdm.total = whole
         self._tqdm.update(self.initial + done - self._tqdm.n)
 
     def close(self) -> None:
-        """End the bar (idempotent)."""
+        """End the bar (idempotent; a closed bar no longer draws)."""
+        self.shown = False
         if self._tqdm is not None:
             self._tqdm.close()
             self._tqdm = None

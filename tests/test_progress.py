@@ -46,7 +46,10 @@ def enabled():
 
 @pytest.fixture
 def fixed_floor(monkeypatch):
+    """A fixed ``aba`` time and a quiet machine: a whole core each, every load average 0."""
     monkeypatch.setattr(estimate_module, "aba_seconds", lambda model: FLOOR)
+    monkeypatch.setattr(estimate_module, "share_now", lambda model: 1.0)
+    monkeypatch.setattr(progress.os, "getloadavg", lambda: (0.0, 0.0, 0.0))
 
 
 # ------------------------------------------------------------------------- the cost model
@@ -111,6 +114,40 @@ def test_typed_configs_are_priced_with_the_same_model(fixed_floor):
 def test_the_calibration_times_real_aba_calls(paper_robot):
     seconds = progress.aba_seconds(paper_robot.model)
     assert 0.0 < seconds < 1.0  # one call of a 2-DoF ABA: a finite, positive time
+    share = progress.share_now(paper_robot.model, window=0.01)
+    assert 0.0 < share <= 1.0  # CPU time over wall time, clipped to one core
+
+
+@pytest.mark.parametrize("cores", [1, 2, 8])
+@pytest.mark.parametrize("busy", [0, 1, 3, 10])
+def test_a_busy_machine_shares_its_cores(cores, busy):
+    """B other busy processes on C cores: each of B + n runnable gets C / (B + n)."""
+    alone = min(1.0, cores / (busy + 1))  # what share_now measures for one process
+    for n in (1, 2, 4):
+        expected = min(1.0, cores / (busy + n))
+        if alone < 0.95:  # B is read off the measured share
+            assert progress.cpu_share(n, alone, cores=cores) == pytest.approx(expected)
+        # a whole core alone (B ≤ C − 1): B is the load average, at most C − 1
+        assert progress.cpu_share(n, 1.0, load=busy, cores=cores) == pytest.approx(
+            min(1.0, cores / (min(cores - 1, busy) + n))
+        )
+
+
+def test_the_estimate_is_divided_by_the_share_of_a_core(fixed_floor, monkeypatch):
+    base = load_config(None, [])
+    quiet = estimate_seconds([base])
+    monkeypatch.setattr(estimate_module, "share_now", lambda model: 0.4)
+    assert estimate_seconds([base]) == pytest.approx(quiet / 0.4)
+    # Two workers with B = C / 0.4 − 1 other busy processes: C / (B + 2) of a core each.
+    cores = os.cpu_count() or 1
+    parallel = min(2, cores)
+    share = min(1.0, cores / (cores / 0.4 - 1 + parallel))
+    batched = 6 * progress.BATCH_FACTOR["sticking"] * quiet
+    assert estimate_seconds([base] * 6, workers=2) == pytest.approx(
+        progress.WORKER_START + batched / parallel / share
+    )
+    # A Dask cluster's threads run elsewhere: no share of this machine.
+    assert estimate_seconds([base] * 6, workers=2, local=False) == pytest.approx(batched / 2)
 
 
 @pytest.mark.parametrize(("seconds", "text"), [(8.24, "8.2 s"), (250.0, "4 min 10 s"),
@@ -125,6 +162,7 @@ def test_durations_read_as_people_say_them(seconds, text):
 
 def test_the_line_appears_only_for_long_work_and_only_when_enabled(enabled):
     assert not progress.announce("simulate", 9.9)
+    progress.configure(True, enabled)  # a second command
     assert progress.announce("simulate", 3600.0)
     assert enabled.getvalue() == (
         "fcc-pin: simulate: about 1 h 00 min of wall time "
@@ -134,6 +172,17 @@ def test_the_line_appears_only_for_long_work_and_only_when_enabled(enabled):
     assert not progress.announce("simulate", 1e6)
     progress.message("hidden")
     assert enabled.getvalue().count("\n") == 1
+
+
+def test_a_command_makes_one_estimate_the_first(enabled):
+    """A stage inside a larger command (the studies inside reproduce) stays silent."""
+    assert progress.pending()
+    assert progress.announce("reproduce", 600.0)
+    assert not progress.pending() and not progress.announce("studies", 300.0)
+    progress.configure(True, enabled)  # the next command
+    assert not progress.announce("simulate", 5.0)  # short: its estimate, not printed
+    assert not progress.pending() and not progress.announce("inner", 50.0)
+    assert enabled.getvalue().count("\n") == 1 and "reproduce" in enabled.getvalue()
 
 
 class Terminal(io.StringIO):
@@ -166,6 +215,24 @@ def test_the_bar_draws_only_on_a_terminal():
     with progress.bar(4) as update:  # disabled (a library call): nothing, on any stream
         update(4, 4)
     assert not update.shown
+
+
+def test_a_bar_of_unknown_size_opens_at_its_first_update_after_the_estimate():
+    tty = Terminal()
+    progress.configure(True, tty)
+    try:
+        with progress.bar(0, unit="run", desc="verdicts") as update:
+            assert tty.getvalue() == ""  # nothing drawn before the size is known
+            assert progress.announce("verdicts", 120.0)
+            update(3, 12)
+            progress.message("a status line")
+            update(12, 12)
+    finally:
+        progress.configure(False)
+    text = tty.getvalue()
+    line = text.index("fcc-pin: verdicts: about 2 min 00 s")
+    assert line == 0 and text.index("3/12") > line and "12/12" in text
+    assert "a status line\n" in text
 
 
 def test_simulate_reports_every_chunk_and_gives_the_same_bits(paper_robot):

@@ -3,7 +3,7 @@
 :func:`estimate_seconds` loads each distinct robot once, times bare ``pinocchio.aba``
 calls on it (:func:`fcc_pin.progress.aba_seconds`, ≈ 1 ms) and prices the runs with
 the cost model of :mod:`fcc_pin.progress` — alone, or in lockstep batches shared by the
-workers. It allocates no run and compiles nothing, so it can be printed before a run of
+workers, each with its share of a core on a busy machine. It allocates no run and compiles nothing, so it can be printed before a run of
 days starts.
 """
 
@@ -18,9 +18,11 @@ from fcc_pin.progress import (
     WORKER_START,
     aba_seconds,
     announce,
-    enabled,
+    cpu_share,
     many_seconds,
+    pending,
     seconds_of,
+    share_now,
 )
 
 __all__ = ["announce_runs", "estimate_seconds", "parallel_workers"]
@@ -46,10 +48,12 @@ def estimate_seconds(
         workers: Worker processes (``None``: one per core); capped at the cores.
         robot: A loaded :class:`~fcc_pin.model.robot.Robot` of the first config's robot
             (saves loading it again); other robots are loaded here.
-        local: The workers are this machine's processes (capped at its cores; their
+        local: The workers are this machine's processes (capped at its cores, each
+            getting :func:`~fcc_pin.progress.cpu_share` of one on a busy machine, from
+            the share this process gets, :func:`~fcc_pin.progress.share_now`; their
             start-up, :data:`~fcc_pin.progress.WORKER_START`, is added when there are
-            several); a Dask cluster's threads are taken as they are (already started),
-            at this machine's speed.
+            several); a Dask cluster's threads are taken as they are (already started,
+            idle), at this machine's speed.
 
     Returns:
         Seconds; 0 for no run.
@@ -58,6 +62,7 @@ def estimate_seconds(
         return 0.0
     floors: dict[str, float] = {}
     datas, floor_of = [], []
+    alone = 1.0
     for config in configs:
         data = config_to_dict(config)
         key = repr(data.get("robot"))
@@ -67,24 +72,27 @@ def estimate_seconds(
 
                 robot = load_robot_from_config(config.robot)
             floors[key] = aba_seconds(robot.model)
+            if len(floors) == 1 and local:
+                alone = share_now(robot.model)
             robot = None
         datas.append(data)
         floor_of.append(floors[key])
     if len(configs) == 1:
-        return seconds_of(datas[0], floor_of[0])
+        return seconds_of(datas[0], floor_of[0]) / cpu_share(1, alone)
     if not local:
         return many_seconds(datas, floor_of, max(1, workers or 1))
     processes = (os.cpu_count() or 1) if workers is None else workers
     start = WORKER_START if processes > 1 else 0.0  # one worker runs in this process
-    return start + many_seconds(datas, floor_of, parallel_workers(workers))
+    parallel = parallel_workers(workers)
+    return start + many_seconds(datas, floor_of, parallel) / cpu_share(parallel, alone)
 
 
 def announce_runs(what: str, configs: Sequence[RunConfig], session: Any = None,
                   workers: int | None = 1, robot: Any = None) -> float | None:  # fmt: skip
     """Print the estimate line of ``configs`` (see :func:`fcc_pin.progress.announce`).
 
-    Nothing is computed while printing is off (a library call), so this costs nothing
-    there.
+    Nothing is computed while printing is off (a library call) or once the command's
+    estimate was made (:func:`fcc_pin.progress.pending`), so this costs nothing there.
 
     Args:
         what: The command, e.g. ``"sweep"``.
@@ -95,9 +103,9 @@ def announce_runs(what: str, configs: Sequence[RunConfig], session: Any = None,
         robot: The first config's loaded robot (see :func:`estimate_seconds`).
 
     Returns:
-        The estimate (s), or ``None`` when printing is off.
+        The estimate (s), or ``None`` when nothing was estimated.
     """
-    if not enabled() or not configs:
+    if not pending() or not configs:
         return None
     local = session is None or session.kind != "dask"
     parallel = workers if session is None else session.capacity()

@@ -71,6 +71,7 @@ __all__ = [
     "Studies",
     "Study",
     "run_studies",
+    "study_configs",
 ]
 
 STUDY_KEYS: tuple[str, ...] = ("eta", "integrator", "convergence", "acceleration", "initial")
@@ -93,6 +94,37 @@ def _build(key: str, plan: dict[str, Any], outcomes: dict[str, RunOutcome]) -> S
     if key == "convergence":
         return convergence.build(plan, outcomes)
     return variants.build(plan, outcomes)
+
+
+def _planned(
+    base_config: RunConfig, quick: bool, studies: Iterable[str]
+) -> tuple[list[str], Runner, dict[str, dict[str, Any]]]:
+    """The study keys in report order, a runner holding their runs, and their plans."""
+    wanted = set(studies)
+    unknown = wanted - set(STUDY_KEYS)
+    if unknown:
+        raise ValueError(
+            f"unknown studies {sorted(unknown)}: expected some of {', '.join(STUDY_KEYS)}"
+        )
+    keys = [k for k in STUDY_KEYS if k in wanted]
+    base = study_base(base_config, quick)
+    runner = Runner()
+    return keys, runner, {key: _plan(runner, base, key, quick) for key in keys}
+
+
+def study_configs(
+    base_config: RunConfig, quick: bool = False, studies: Iterable[str] = STUDY_KEYS
+) -> list[RunConfig]:
+    """The distinct runs :func:`run_studies` would simulate, without running them.
+
+    For a time estimate made before a larger command starts (``reproduce --studies``).
+
+    Args:
+        base_config: As in :func:`run_studies`.
+        quick: As in :func:`run_studies`.
+        studies: As in :func:`run_studies`.
+    """
+    return list(_planned(base_config, quick, studies)[1].jobs.values())
 
 
 def run_studies(
@@ -130,16 +162,7 @@ def run_studies(
     from fcc_pin.experiments.paper import default_base_config
 
     base_config = default_base_config() if base_config is None else base_config
-    wanted = set(studies)
-    unknown = wanted - set(STUDY_KEYS)
-    if unknown:
-        raise ValueError(
-            f"unknown studies {sorted(unknown)}: expected some of {', '.join(STUDY_KEYS)}"
-        )
-    keys = [k for k in STUDY_KEYS if k in wanted]
-    base = study_base(base_config, quick)
-    runner = Runner()
-    plans = {key: _plan(runner, base, key, quick) for key in keys}
+    keys, runner, plans = _planned(base_config, quick, studies)
     started = time.perf_counter()
     if session is None:
         with Session(max_workers) as own:

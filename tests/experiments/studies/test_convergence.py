@@ -13,12 +13,13 @@ from pathlib import Path
 
 import pytest
 
-from fcc_pin.config import RunConfig, config_to_dict, load_config
+from fcc_pin.config import RunConfig, config_hash, config_to_dict, load_config
 from fcc_pin.experiments.studies import (
     STUDY_KEYS,
     Study,
     convergence,
     run_studies,
+    study_configs,
 )
 from fcc_pin.experiments.studies.common import study_base
 from fcc_pin.experiments.studies.convergence import (
@@ -50,6 +51,9 @@ def study(base: RunConfig) -> Study:
         studies = run_studies(base, session=Session(workers=1), quick=True, studies=["convergence"])
     assert list(studies.studies) == ["convergence"]
     assert studies.n_runs == len(studies.studies["convergence"].rows)
+    # reproduce --studies prices exactly these runs in its estimate, before running them
+    planned = study_configs(base, quick=True, studies=["convergence"])
+    assert len(planned) == studies.n_runs and len({config_hash(c) for c in planned}) == len(planned)
     return studies.studies["convergence"]
 
 
