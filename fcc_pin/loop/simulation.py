@@ -405,9 +405,7 @@ def simulate(
     return run_prepared(prepare_run(config, robot, controller), progress)
 
 
-def run_prepared(
-    run: PreparedRun, progress: Callable[[int, int], None] | None = None
-) -> Result:
+def run_prepared(run: PreparedRun, progress: Callable[[int, int], None] | None = None) -> Result:
     """Run the loop of one prepared run (see :func:`simulate`).
 
     Args:

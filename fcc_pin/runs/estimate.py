@@ -3,8 +3,8 @@
 :func:`estimate_seconds` loads each distinct robot once, times bare ``pinocchio.aba``
 calls on it (:func:`fcc_pin.progress.aba_seconds`, ≈ 1 ms) and prices the runs with
 the cost model of :mod:`fcc_pin.progress` — alone, or in lockstep batches shared by the
-workers, each with its share of a core on a busy machine. It allocates no run and compiles nothing, so it can be printed before a run of
-days starts.
+workers, each with its share of a core on a busy machine. It allocates no run and
+compiles nothing, so it can be printed before a run of days starts.
 """
 
 from __future__ import annotations

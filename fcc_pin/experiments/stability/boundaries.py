@@ -267,8 +267,9 @@ def _announce(
 
     extra: list[tuple[Point, int]] = []
     if region:
-        per_period = expected_runs(Search("eta", 1.0, factor=4.0,
-                                          rtol=max(settings.rtol, REGION_RTOL)), settings.k)
+        per_period = expected_runs(
+            Search("eta", 1.0, factor=4.0, rtol=max(settings.rtol, REGION_RTOL)), settings.k
+        )
         extra.append((Point("fcc"), GRID_PERIODS * (GRID_ETAS + per_period)))  # fmt: skip
     configs = expected_configs(setup.bases, searches, settings.k, settings.fixed_step, extra)
     announce_runs("stability", configs, workers=settings.workers, robot=setup.robot)
