@@ -14,7 +14,7 @@ Typical use::
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from fcc_pin.config import (
     RunConfig,
@@ -24,8 +24,7 @@ from fcc_pin.config import (
     load_config,
     replace,
 )
-from fcc_pin.controllers import CONTROLLERS, Controller, ControllerConfig
-from fcc_pin.controllers import make_controller as _make_controller
+from fcc_pin.controllers.configs import ControllerConfig
 from fcc_pin.errors import (
     ConfigError,
     FccPinError,
@@ -34,13 +33,34 @@ from fcc_pin.errors import (
     RobotLoadError,
     SimulationDivergedError,
 )
-from fcc_pin.loop.batch import simulate_batch
-from fcc_pin.loop.result import Result
-from fcc_pin.loop.simulation import simulate
-from fcc_pin.model.robot import Robot, load_robot, load_robot_from_config
-from fcc_pin.pipeline import reproduce
-from fcc_pin.runs.metrics import Metrics, compute_metrics, improvement
+from fcc_pin.lazy import lazy_exports
 from fcc_pin.version import __version__  # noqa: F401 - re-exported
+
+if TYPE_CHECKING:  # what __getattr__ below imports on first use (the loop, numba, …)
+    from fcc_pin.controllers import CONTROLLERS, Controller
+    from fcc_pin.loop.batch import simulate_batch
+    from fcc_pin.loop.result import Result
+    from fcc_pin.loop.simulation import simulate
+    from fcc_pin.model.robot import Robot, load_robot, load_robot_from_config
+    from fcc_pin.pipeline import reproduce
+    from fcc_pin.runs.metrics import Metrics, compute_metrics, improvement
+
+# `import fcc_pin` (and the command line, before it prints a time estimate) loads only
+# the configs and the errors; the rest is imported on first use.
+__getattr__, __dir__ = lazy_exports(__name__, {
+    "CONTROLLERS": "fcc_pin.controllers",
+    "Controller": "fcc_pin.controllers",
+    "simulate_batch": "fcc_pin.loop.batch",
+    "Result": "fcc_pin.loop.result",
+    "simulate": "fcc_pin.loop.simulation",
+    "Robot": "fcc_pin.model.robot",
+    "load_robot": "fcc_pin.model.robot",
+    "load_robot_from_config": "fcc_pin.model.robot",
+    "reproduce": "fcc_pin.pipeline",
+    "Metrics": "fcc_pin.runs.metrics",
+    "compute_metrics": "fcc_pin.runs.metrics",
+    "improvement": "fcc_pin.runs.metrics",
+})  # fmt: skip
 
 
 def make_controller(
@@ -72,6 +92,8 @@ def make_controller(
             f"make_controller: keys {', '.join(sorted(params))} given with a config object; "
             "expected make_controller(name, n_joints, period, **keys) or a config alone"
         )
+    from fcc_pin.controllers import make_controller as _make_controller
+
     return _make_controller(config, n_joints, period, model=model)
 
 

@@ -38,7 +38,7 @@ from fcc_pin.config_values import (
     is_controller,
     unknown_key,
 )
-from fcc_pin.controllers import CONTROLLERS, ControllerConfig
+from fcc_pin.controllers.configs import CONFIGS, ControllerConfig
 from fcc_pin.errors import ConfigError
 from fcc_pin.presets import expand_sensing_preset
 from fcc_pin.vectors import Vector, ge0, gt0
@@ -374,7 +374,7 @@ class RunConfig:
     plant: PlantConfig = field(default_factory=PlantConfig)
     sim: SimConfig = field(default_factory=SimConfig)
     sensing: SensingConfig = field(default_factory=SensingConfig)
-    controller: ControllerConfig = field(default_factory=lambda: CONTROLLERS["fcc"].config())
+    controller: ControllerConfig = field(default_factory=lambda: CONFIGS["fcc"]())
     initial: InitialConfig = field(default_factory=InitialConfig)
     metrics: MetricsConfig = field(default_factory=MetricsConfig)
 
@@ -466,8 +466,8 @@ def _merge(node: dict[str, Any], parts: list[str], value: Any, where: str) -> No
     if parts == ["sensing", "preset"]:  # a preset sets every sensing key
         node.clear()
     if parts == ["controller", "name"] and node.get("name", value) != value:
-        new = CONTROLLERS.get(value) if isinstance(value, str) else None
-        known = {f.name for f in dataclasses.fields(new.config)} if new else set()
+        new = CONFIGS.get(value) if isinstance(value, str) else None
+        known = {f.name for f in dataclasses.fields(new)} if new else set()
         for old_key in [k for k in node if k not in known]:
             del node[old_key]
     node[parts[-1]] = value
@@ -580,8 +580,8 @@ def _replace_path(node: Any, path: list[str], value: Any, prefix: str) -> Any:
             raise ConfigError(f"{dotted}.{'.'.join(rest)}: {dotted} is a value, not a table")
         new = _replace_path(child, rest, value, dotted)
     elif is_controller(cls) and head == "name" and value != node.name:
-        target = CONTROLLERS.get(value) if isinstance(value, str) else None
-        known = {f.name for f in dataclasses.fields(target.config)} if target else set()
+        target = CONFIGS.get(value) if isinstance(value, str) else None
+        known = {f.name for f in dataclasses.fields(target)} if target else set()
         kept = {k: v for k, v in config_to_dict(node).items() if k in known}
         return build(ControllerConfig, {**kept, "name": value}, prefix)
     else:

@@ -24,7 +24,7 @@ from typing import Any, Literal, Union
 
 import numpy as np
 
-from fcc_pin.controllers import CONTROLLERS, ControllerConfig
+from fcc_pin.controllers.configs import CONFIGS, ControllerConfig
 from fcc_pin.errors import ConfigError
 
 
@@ -194,14 +194,14 @@ def build(cls: type, data: Any, prefix: str) -> Any:
 def _controller_class(data: Mapping[str, Any], prefix: str) -> type:
     """The controller config class ``data["name"]`` selects, or a ConfigError naming it."""
     name = data.get("name", "fcc")
-    if not isinstance(name, str) or name not in CONTROLLERS:
-        close = difflib.get_close_matches(str(name), list(CONTROLLERS), n=1)
+    if not isinstance(name, str) or name not in CONFIGS:
+        close = difflib.get_close_matches(str(name), list(CONFIGS), n=1)
         hint = f" (did you mean {describe(close[0])}?)" if close else ""
         raise ConfigError(
             f"{prefix}.name = {describe(name)}: expected one of "
-            f"{', '.join(describe(c) for c in CONTROLLERS)}{hint}"
+            f"{', '.join(describe(c) for c in CONFIGS)}{hint}"
         )
-    return CONTROLLERS[name].config
+    return CONFIGS[name]
 
 
 def config_to_dict(config: Any) -> dict[str, Any]:

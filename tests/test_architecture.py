@@ -3,7 +3,7 @@
 Each module's ``fcc_pin`` imports — at the top or inside functions — are read with
 :mod:`ast` and checked against the stage rules: model → plant → loop ← controllers →
 runs → experiments → report / viz → pipeline, with the shared ``errors``, ``vectors``,
-``text``, ``presets``, ``progress`` and ``config`` (over its ``config_values``) below
+``text``, ``presets``, ``progress``, ``lazy`` and ``config`` (over its ``config_values``) below
 everything and the CLI and ``fcc_pin/__init__`` on top. Only the run layer
 (``fcc_pin/runs/``) creates process pools or Dask clients. Inside the package no module
 imports itself back through others (no import cycle), and the report sees the
@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "fcc_pin"
-SHARED = {"errors", "vectors", "text", "version", "presets", "progress"}
+SHARED = {"errors", "vectors", "text", "version", "presets", "progress", "lazy"}
 ALLOWED: dict[str, set[str]] = {
     "errors": set(),
     "vectors": {"errors"},
@@ -24,6 +24,7 @@ ALLOWED: dict[str, set[str]] = {
     "version": set(),
     "presets": {"errors", "presets"},
     "progress": {"errors", "progress"},
+    "lazy": set(),
     "controllers": SHARED | {"controllers"},
     "config_values": SHARED | {"config_values", "controllers"},
     "config": SHARED | {"config", "config_values", "controllers"},

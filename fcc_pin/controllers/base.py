@@ -40,23 +40,13 @@ from typing import Any, ClassVar
 import numba
 import numpy as np
 
+from fcc_pin.controllers.configs import ControllerConfig
 from fcc_pin.errors import ConfigError
 
 Q, DQ, DDQ, U, Q_D, DQ_D, DDQ_D = range(7)
 OBS_ROWS = 7
 NO_LOG = -1
 """Log row meaning "do not log this sample"."""
-
-
-@dataclass(frozen=True)
-class ControllerConfig:
-    """Base of every controller's typed parameter set.
-
-    Attributes:
-        name: Registry name of the controller.
-    """
-
-    name: str = ""
 
 
 @numba.njit(cache=True)

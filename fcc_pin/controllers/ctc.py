@@ -27,39 +27,15 @@ returns a new vector each sample (the only allocation on the hot path).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Literal
-
 import numba
 import numpy as np
 import pinocchio as pin
 
-from fcc_pin.controllers.base import DQ, Controller, ControllerConfig, Q
+from fcc_pin.controllers.base import DQ, Controller, Q
+from fcc_pin.controllers.configs import CTCConfig
 from fcc_pin.controllers.tde import desired_error_dynamics
 from fcc_pin.errors import ConfigError
-from fcc_pin.vectors import Vector, gt0, per_joint
-
-
-@dataclass(frozen=True)
-class CTCConfig(ControllerConfig):
-    """Computed-torque parameters.
-
-    Not a :class:`~fcc_pin.controllers.tde.TdeConfig` (there is no M̄); ``k1``/``k2``
-    have the same meaning and the paper's values, so CTC, TDC and FCC share the error
-    dynamics (s + k1)(s + k2) and differ only in how they cancel the dynamics.
-    They are deliberately not tuned (see ``scripts/tune_baselines.py``).
-
-    Attributes:
-        k1: First error-dynamics gain (1/s), per joint.
-        k2: Second error-dynamics gain (1/s), per joint.
-        model_error: Relative perturbation ε of the model copy's masses and inertias
-            (0 is the exact rigid-body model; > −1).
-    """
-
-    name: Literal["ctc"] = "ctc"
-    k1: Vector = field(default=10.0, metadata=gt0("1/s"))
-    k2: Vector = field(default=70.0, metadata=gt0("1/s"))
-    model_error: float = field(default=0.0, metadata={"gt": -1.0, "doc": "(relative)"})
+from fcc_pin.vectors import per_joint
 
 
 def perturbed_model(model: pin.Model, model_error: float) -> pin.Model:

@@ -18,41 +18,16 @@ centres ±s_max·{0, ½, 1}) and their justification are in the README.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any
 
 import numba
 import numpy as np
 
 from fcc_pin.controllers.base import DQ, DQ_D, Q_D, Controller, Q
+from fcc_pin.controllers.configs import FCCConfig
 from fcc_pin.controllers.fuzzy import FuzzyPartition, basis_into, uniform_partition
-from fcc_pin.controllers.tde import TdeConfig, TdeGains, desired_error_dynamics, tde_estimate
-from fcc_pin.vectors import Vector, ge0, gt0, per_joint
-
-
-@dataclass(frozen=True)
-class FCCConfig(TdeConfig):
-    """FCC parameters (paper: M̄ = 0.15, k1 = 10, k2 = 70; the rest is our choice).
-
-    Attributes:
-        eta: Adaptation rate η per joint (rad/s³ per unit s, i.e. 1/s² · 1/(rad/s)).
-        s_max: Outermost fuzzy-set centre per joint (rad/s, the unit of s).
-        n_sets: Number of fuzzy sets per joint.
-        width: Set width as a fraction of the centre spacing.
-        theta0: Initial rule outputs θ(0) (rad/s²): one value for all sets, or one per
-            set (shared by all joints).
-        leakage: σ-modification rate σ per joint (1/s); 0 is the paper's eq. 26.
-        theta_max: Projection bound on every |θ_m| (rad/s²); unset means unbounded.
-    """
-
-    name: Literal["fcc"] = "fcc"
-    eta: Vector = field(default=2000.0, metadata=ge0("1/s²"))
-    s_max: Vector = field(default=0.2, metadata=gt0("rad/s"))
-    n_sets: int = field(default=5, metadata={"ge": 1, "doc": "sets"})
-    width: float = field(default=1.0, metadata=gt0("× spacing"))
-    theta0: Vector = 0.0
-    leakage: Vector = field(default=0.0, metadata=ge0("1/s"))
-    theta_max: float | None = field(default=None, metadata=gt0("rad/s²"))
+from fcc_pin.controllers.tde import TdeGains, desired_error_dynamics, tde_estimate
+from fcc_pin.vectors import per_joint
 
 
 @numba.njit(cache=True)

@@ -23,50 +23,12 @@ bounded push κ·s_max — a boundary-layer sliding term. Sign: with the TDE clo
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Literal
-
 import numpy as np
 
-from fcc_pin.controllers.fcc import FCC, FCCConfig
+from fcc_pin.controllers.configs import FLSConfig
+from fcc_pin.controllers.fcc import FCC
 from fcc_pin.controllers.fuzzy import uniform_partition
-from fcc_pin.controllers.tde import TdeConfig
-from fcc_pin.vectors import Vector, ge0, gt0, per_joint
-
-
-@dataclass(frozen=True)
-class FLSConfig(TdeConfig):
-    """TDE-FLS parameters: shared TDE gains, FCC's fuzzy sets and the rule-output slope.
-
-    ``kappa``/``s_max`` defaults from ``scripts/tune_baselines.py`` (paper-2dof,
-    20 s, fv = fc ∈ {0, 50, 100}, semi-implicit Euler, 10 sub-steps, L = 1 ms, paper's
-    M̄ = 0.15, k1 = 10, k2 = 70): lowest mean RMS error over joints and scenarios
-    subject to mean|Δu| ≤ 2× TDC's in every scenario and joint: κ = 1500,
-    s_max = 1 rad/s give mean RMS 1.43e-4 rad vs TDC's 3.25e-3 (×0.044), mean|Δu|
-    ≤ 1.86× TDC's (s_max = 0.3 ties to 3 digits). |s| stays well inside s_max, so
-    the winner works in the map's linear range: it is TDC with k2 → k2 + κ (TDC with
-    k2 = 1570 scores 1.42e-4, the same); the saturation only matters for s_max ≲ 0.03.
-
-    Attributes:
-        kappa: Rule-output slope κ (1/s): θ_m = κ·c_m, per joint.
-        s_max: Outermost fuzzy-set centre per joint (rad/s); |f| saturates at κ·s_max.
-        n_sets: Number of fuzzy sets per joint.
-        width: Set width as a fraction of the centre spacing.
-    """
-
-    name: Literal["fls"] = "fls"
-    # Tuned defaults: scripts/tune_baselines.py (see above).
-    kappa: Vector = field(default=1500.0, metadata=ge0("1/s"))
-    s_max: Vector = field(default=1.0, metadata=gt0("rad/s"))
-    n_sets: int = field(default=5, metadata={"ge": 1, "doc": "sets"})
-    width: float = field(default=1.0, metadata=gt0("× spacing"))
-
-    def fcc_config(self) -> FCCConfig:
-        """Return the equivalent FCC parameters with η = 0 (θ(0) is set by :class:`FLS`)."""
-        return FCCConfig(
-            mbar=self.mbar, k1=self.k1, k2=self.k2, eta=0.0, s_max=self.s_max,
-            n_sets=self.n_sets, width=self.width, theta0=0.0,
-        )  # fmt: skip
+from fcc_pin.vectors import per_joint
 
 
 def rule_outputs(config: FLSConfig, n_joints: int) -> np.ndarray:

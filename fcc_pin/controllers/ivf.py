@@ -22,38 +22,15 @@ current sample. Expanded, the law is a PID on e with gains K_P + Γ·K_D, K_D + 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any
 
 import numba
 import numpy as np
 
 from fcc_pin.controllers.base import DQ, DQ_D, Q_D, Controller, Q
-from fcc_pin.controllers.tde import TdeConfig, TdeGains, desired_error_dynamics, tde_estimate
-from fcc_pin.vectors import Vector, ge0, per_joint
-
-
-@dataclass(frozen=True)
-class IVFConfig(TdeConfig):
-    """TDE-IVF parameters: the shared TDE gains plus the IVF gain Γ.
-
-    ``Gamma`` default from ``scripts/tune_baselines.py`` (paper-2dof, 20 s,
-    fv = fc ∈ {0, 50, 100}, semi-implicit Euler, 10 sub-steps, L = 1 ms, paper's
-    M̄ = 0.15, k1 = 10, k2 = 70): lowest mean RMS error over joints and scenarios
-    subject to mean|Δu| ≤ 2× TDC's in every scenario and joint: Γ = 7 gives mean RMS
-    1.67e-3 rad vs TDC's 3.25e-3 (×0.51), mean|Δu| ≤ 1.18× TDC's. Γ = 8 already
-    oscillates without friction (mean|Δu| 2.2× TDC's) and Γ ≥ 9 limit-cycles or
-    diverges: with M̄ = 0.15 ≪ M₁₁ (≈ 7–13 kg·m²) the TDE loop u_k = (1 − M̄/m)u_{k−1} + …
-    is a first-order lag of ≈ L·m/M̄ (tens of ms) in the heavy direction, and Γ adds
-    mostly stiffness (Γ·K_D) and integral action, little damping.
-
-    Attributes:
-        Gamma: IVF gain Γ (1/s), per joint; 0 gives TDC.
-    """
-
-    name: Literal["ivf"] = "ivf"
-    # Tuned default: scripts/tune_baselines.py (see above).
-    Gamma: Vector = field(default=7.0, metadata=ge0("1/s"))
+from fcc_pin.controllers.configs import IVFConfig
+from fcc_pin.controllers.tde import TdeGains, desired_error_dynamics, tde_estimate
+from fcc_pin.vectors import per_joint
 
 
 @numba.njit(cache=True)

@@ -39,54 +39,14 @@ Units: s is in rad, so α is in rad^(1−γ)·s^γ, K1 in 1/s² and K2 in rad^(1
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Literal
-
 import numba
 import numpy as np
 
-from fcc_pin.controllers.base import DDQ_D, DQ, DQ_D, Q_D, Controller, ControllerConfig, Q
+from fcc_pin.controllers.base import DDQ_D, DQ, DQ_D, Q_D, Controller, Q
+from fcc_pin.controllers.configs import NTSMConfig
 from fcc_pin.controllers.tde import tde_estimate
 from fcc_pin.errors import ConfigError
-from fcc_pin.vectors import Vector, gt0, per_joint
-
-
-@dataclass(frozen=True)
-class NTSMConfig(ControllerConfig):
-    """TDE-NTSM parameters.
-
-    Not a subclass of :class:`~fcc_pin.controllers.tde.TdeConfig`: the law has no
-    K_D/K_P, so inherited ``k1``/``k2`` keys would be accepted and silently ignored.
-    M̄ is the shared TDE gain with the same key, meaning and default.
-
-    Defaults come from ``scripts/tune_baselines.py`` (paper-2dof, 20 s,
-    fv = fc ∈ {0, 50, 100}, the ``sticking`` integrator, 10 sub-steps, L = 1 ms,
-    M̄ = 0.15, ideal = period-mean TDE acceleration): the grid point with the lowest
-    mean RMS error over joints and scenarios among those with mean|Δu| ≤ 2× TDC's in
-    every scenario and joint: mean RMS 1.43e-4 rad vs TDC's 3.37e-3 rad (×0.042),
-    mean|Δu| ≤ 1.87× TDC's. The winner is nearly linear (γ = 1.1 at the grid's edge
-    towards 1, a small power term K2 = 100, ρ = 0.5): the terminal features cost
-    chattering per unit of accuracy under this constraint. The earlier pick (K2 = 3000,
-    ρ = 0.9, tuned under the old explicit-integrator physics) now chatters 2.01× TDC's
-    and fails the constraint; retune if M̄ or L change.
-
-    Attributes:
-        mbar: Diagonal of the constant inertia estimate M̄ (kg·m²), per joint.
-        alpha: Sliding-surface weight α (rad^(1−γ)·s^γ), per joint.
-        gamma: Velocity exponent γ, 1 < γ < 2, per joint.
-        K1: Linear reaching gain K1 (1/s²), per joint.
-        K2: Power reaching gain K2 (rad^(1−ρ)/s²), per joint.
-        rho: Power reaching exponent ρ, 0 < ρ < 1, per joint.
-    """
-
-    name: Literal["ntsm"] = "ntsm"
-    mbar: Vector | Literal["auto"] = field(default="auto", metadata=gt0("kg·m²"))
-    # Tuned defaults: scripts/tune_baselines.py (stage 2 winner, see above).
-    alpha: Vector = field(default=0.001, metadata=gt0("rad^(1-γ)·s^γ"))
-    gamma: Vector = field(default=1.1, metadata={"gt": 1.0, "le": 2.0, "doc": "(1 < γ < 2)"})
-    K1: Vector = field(default=10000.0, metadata=gt0("1/s²"))
-    K2: Vector = field(default=100.0, metadata={"ge": 0.0, "doc": "rad^(1-ρ)/s²"})
-    rho: Vector = field(default=0.5, metadata={"gt": 0.0, "le": 1.0, "doc": "(0 < ρ < 1)"})
+from fcc_pin.vectors import per_joint
 
 
 @numba.njit(cache=True)

@@ -2,21 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Literal
-
 import numba
 import numpy as np
 
 from fcc_pin.controllers.base import Controller
-from fcc_pin.controllers.tde import TdeConfig, TdeGains, desired_error_dynamics, tde_estimate
-
-
-@dataclass(frozen=True)
-class TDCConfig(TdeConfig):
-    """TDC parameters: the shared TDE gains (K_D = k1 + k2, K_P = k1·k2)."""
-
-    name: Literal["tdc"] = "tdc"
+from fcc_pin.controllers.configs import TDCConfig
+from fcc_pin.controllers.tde import TdeGains, desired_error_dynamics, tde_estimate
 
 
 @numba.njit(cache=True)

@@ -8,37 +8,15 @@ so every TDE controller has the form u_k = Ĥ_k + M̄·(q̈_d + K_D·ė + K_P·e
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Literal
+from dataclasses import dataclass
 
 import numba
 import numpy as np
 
-from fcc_pin.controllers.base import DDQ, DDQ_D, DQ, DQ_D, Q_D, ControllerConfig, Q, U
+from fcc_pin.controllers.base import DDQ, DDQ_D, DQ, DQ_D, Q_D, Q, U
+from fcc_pin.controllers.configs import TdeConfig
 from fcc_pin.errors import ConfigError
-from fcc_pin.vectors import Vector, gt0, per_joint
-
-
-@dataclass(frozen=True)
-class TdeConfig(ControllerConfig):
-    """Gains shared by the TDE controllers (the paper's values are the defaults).
-
-    The linear error dynamics are (s + k1)(s + k2): K_D = k1 + k2, K_P = k1·k2, which
-    makes TDC and FCC directly comparable.
-
-    Attributes:
-        mbar: Diagonal of the constant inertia estimate M̄ (kg·m²), per joint, or
-            ``"auto"``: the paper's 0.15 on the paper's arm, otherwise half the bound
-            of eq. 12 computed from Pinocchio's M(θ) along the reference
-            (:func:`fcc_pin.model.mbar.default_mbar`). Resolved before the run starts;
-            the result's config holds the numbers.
-        k1: Sliding-surface gain k1 (1/s), per joint.
-        k2: Second error-dynamics gain k2 (1/s), per joint.
-    """
-
-    mbar: Vector | Literal["auto"] = field(default="auto", metadata=gt0("kg·m²"))
-    k1: Vector = field(default=10.0, metadata=gt0("1/s"))
-    k2: Vector = field(default=70.0, metadata=gt0("1/s"))
+from fcc_pin.vectors import per_joint
 
 
 @dataclass(frozen=True)

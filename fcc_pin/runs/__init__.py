@@ -14,11 +14,25 @@ Nothing else in the package imports ``concurrent.futures``, ``multiprocessing`` 
 ``distributed``.
 """
 
-from fcc_pin.runs.jobs import Job
-from fcc_pin.runs.metrics import Metrics, compute_metrics, improvement
-from fcc_pin.runs.outcome import STATUSES, RunOutcome, Status, error_message, outcome_from
-from fcc_pin.runs.plan import config_hash, plan_batches, run_cost, similarity_key
-from fcc_pin.runs.session import Session, check_options, run_jobs, start_jobs
+from typing import TYPE_CHECKING
+
+from fcc_pin.lazy import lazy_exports
+
+if TYPE_CHECKING:  # imported on first use: fcc_pin.runs.estimate stays cheap
+    from fcc_pin.runs.jobs import Job
+    from fcc_pin.runs.metrics import Metrics, compute_metrics, improvement
+    from fcc_pin.runs.outcome import STATUSES, RunOutcome, Status, error_message, outcome_from
+    from fcc_pin.runs.plan import config_hash, plan_batches, run_cost, similarity_key
+    from fcc_pin.runs.session import Session, check_options, run_jobs, start_jobs
+
+_FROM = {
+    "fcc_pin.runs.jobs": ("Job",),
+    "fcc_pin.runs.metrics": ("Metrics", "compute_metrics", "improvement"),
+    "fcc_pin.runs.outcome": ("STATUSES", "RunOutcome", "Status", "error_message", "outcome_from"),
+    "fcc_pin.runs.plan": ("config_hash", "plan_batches", "run_cost", "similarity_key"),
+    "fcc_pin.runs.session": ("Session", "check_options", "run_jobs", "start_jobs"),
+}
+__getattr__, __dir__ = lazy_exports(__name__, {n: m for m, ns in _FROM.items() for n in ns})
 
 __all__ = [
     "STATUSES",
