@@ -198,8 +198,11 @@ def _cmd_stability(args: argparse.Namespace) -> int:
     return 0
 
 
-def _log_inputs(args: argparse.Namespace) -> tuple[object, object, object]:
-    """The config, the robot and the validated log of ``replay`` / ``identify``."""
+def _log_inputs(args: argparse.Namespace, law: str | None = None) -> tuple[object, object, object]:
+    """The config, the robot and the validated log of ``replay`` / ``identify`` (``law``).
+
+    The time estimate, from the log's size, comes before the log is read.
+    """
     from fcc_pin.identification.filtering import check_window
     from fcc_pin.identification.log import read_log
     from fcc_pin.model.robot import load_robot_from_config
@@ -211,6 +214,11 @@ def _log_inputs(args: argparse.Namespace) -> tuple[object, object, object]:
 
         check_output(args.out, args.force)
     robot = load_robot_from_config(config.robot)
+    if _bars.pending():
+        from fcc_pin.identification.estimate import log_seconds
+
+        rigid = bool(getattr(args, "rigid_body", False))
+        _bars.announce(args.command, log_seconds(args.log, robot, law, rigid))
     log = read_log(args.log, robot.n_joints, robot.name, min_samples=window)
     return config, robot, log
 
@@ -240,9 +248,11 @@ def _cmd_identify(args: argparse.Namespace) -> int:
     from fcc_pin.identification.fit import identify
     from fcc_pin.identification.outputs import write_identify_outputs
 
-    config, robot, log = _log_inputs(args)
-    fit, result, dq = identify(log, robot, args.friction, args.window, args.min_speed,
-                               args.rigid_body)  # fmt: skip
+    config, robot, log = _log_inputs(args, args.friction)
+    fits = robot.n_joints * (2 if args.rigid_body else 1)  # friction fits, one per joint
+    with _bars.bar(fits, unit="fit", desc="identify") as update:
+        fit, result, dq = identify(log, robot, args.friction, args.window, args.min_speed,
+                                   args.rigid_body, progress=update)  # fmt: skip
     paths = []
     if args.out:
         keys = {k: v for k, v in config_to_dict(config.robot).items() if v not in (None, "", [])}

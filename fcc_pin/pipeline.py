@@ -43,6 +43,14 @@ __all__ = ["reproduce", "robustness", "stability", "sweep"]
 Progress = Callable[[str], None]
 """Called with one-line progress messages."""
 
+REPORT_ABA = 1.1e7
+"""``reproduce``'s figures, animations and report, in bare ``aba`` calls of the paper arm.
+
+Measured: 15.0 s of CPU time from "drawing the figures" to "wrote 22 figures" in
+``reproduce(workers=1)``, with one ``aba`` at 1.32 µs in the same process; the workers
+share it like the runs (:func:`fcc_pin.runs.estimate.estimate_seconds`).
+"""
+
 
 def _counted(
     on_run: Callable[[Any, RunOutcome], None], update: Bar, total: int
@@ -120,12 +128,11 @@ def reproduce(
             configs = {**{("paper", *k): c for k, c in paper.items()},
                        **{("transient", *k): c for k, c in starts.items()},
                        **{("sub-step check", *k): c for k, c in fine.items()}}  # fmt: skip
-            # The command's one estimate: these runs and the studies' (the figures,
-            # drawn by the same workers afterwards, are not in it).
+            # The command's one estimate: these runs, the studies' and the figures.
             todo = list(configs.values())
             if studies:
                 todo += study_configs(base, quick)
-            announce_runs("reproduce (its runs, before the figures)", todo, session)
+            announce_runs("reproduce", todo, session, extra_aba=REPORT_ABA)
             with bar(len(configs), unit="run", desc="reproduce") as update:
                 results = session.results(configs, _counted(run_progress(progress, len(configs)),
                                                            update, len(configs)))  # fmt: skip

@@ -109,6 +109,11 @@ def test_typed_configs_are_priced_with_the_same_model(fixed_floor):
     batched = 6 * progress.BATCH_FACTOR["sticking"] * one
     assert many == pytest.approx(progress.WORKER_START + batched / cores)
     assert estimate_seconds([base] * 6, workers=1) == pytest.approx(batched)  # in-process
+    # Other work (reproduce's figures), in aba calls, is shared by the same workers.
+    assert estimate_seconds([base], extra_aba=1e6) == pytest.approx(one + 1e6 * FLOOR)
+    assert estimate_seconds([base] * 6, workers=2, extra_aba=1e6) == pytest.approx(
+        progress.WORKER_START + (batched + 1e6 * FLOOR) / cores
+    )
 
 
 def test_the_calibration_times_real_aba_calls(paper_robot):
@@ -281,6 +286,51 @@ def test_a_run_of_days_prints_its_estimate_first_and_can_be_stopped_then():
         proc.kill()
         proc.communicate()
     assert first.startswith("fcc-pin: simulate: about ") and " days of wall time" in first
+
+
+def test_the_estimate_needs_no_kernel_import():
+    """What a 1e7-s simulate does before its line loads neither numba nor SciPy.
+
+    Those imports are most of a second; the line must come first (issue 22).
+    """
+    code = (
+        "import sys\n"
+        "from fcc_pin.cli import main\n"
+        "from fcc_pin import progress\n"
+        "progress.configure(True)\n"
+        "from fcc_pin.config import load_config\n"
+        "from fcc_pin.loop.memory import check_run_memory\n"
+        "from fcc_pin.model.robot import load_robot_from_config\n"
+        "from fcc_pin.runs.estimate import estimate_seconds\n"
+        "config = load_config(None, ['sim.duration=1e7'])\n"
+        "robot = load_robot_from_config(config.robot)\n"
+        "check_run_memory(config, robot.n_joints)\n"
+        "assert progress.announce('simulate', estimate_seconds([config], robot=robot))\n"
+        "print(sorted(m for m in ('numba', 'scipy', 'llvmlite') if m in sys.modules))\n"
+        "import fcc_pin\n"
+        "fcc_pin.simulate, fcc_pin.CONTROLLERS\n"  # the lazy exports still resolve
+        "print('numba' in sys.modules)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split("\n")[:2] == ["[]", "True"]
+    assert out.stderr.startswith("fcc-pin: simulate: about ")
+
+
+def test_the_lazy_exports_are_the_modules_objects():
+    import fcc_pin
+    import fcc_pin.controllers as controllers
+    import fcc_pin.runs as runs
+    from fcc_pin.controllers.configs import CONFIGS
+    from fcc_pin.controllers.registry import CONTROLLERS
+    from fcc_pin.loop.simulation import simulate
+    from fcc_pin.runs.session import Session
+
+    assert fcc_pin.simulate is simulate and runs.Session is Session
+    assert controllers.CONTROLLERS is CONTROLLERS and fcc_pin.CONTROLLERS is CONTROLLERS
+    assert {name: spec.config for name, spec in CONTROLLERS.items()} == CONFIGS
+    assert set(fcc_pin.__all__) <= set(dir(fcc_pin))
+    with pytest.raises(AttributeError, match="has no attribute 'nope'"):
+        fcc_pin.nope  # noqa: B018
 
 
 @pytest.mark.skipif(physical_memory_bytes() > 2**41, reason="a machine that could keep 1 TiB")

@@ -25,6 +25,7 @@ equal variance, and a bound that is active makes its parameter's error meaningle
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -187,9 +188,11 @@ class FrictionFit:
         return "\n".join(lines) + "\n"
 
 
-def fit_friction(law: str, dq: np.ndarray, residual: np.ndarray,
-                 min_speed: float = 0.02) -> FrictionFit:  # fmt: skip
+def fit_friction(law: str, dq: np.ndarray, residual: np.ndarray, min_speed: float = 0.02,
+                 progress: Callable[[int, int], None] | None = None) -> FrictionFit:  # fmt: skip
     """Fit ``law`` per joint to ``residual`` (N·m) against velocities ``dq`` (rad/s), (N, n).
+
+    ``progress(done, n)`` is called after each joint's fit.
 
     Raises:
         ConfigError: For an unknown law, a negative ``min_speed``, or a joint with fewer
@@ -216,6 +219,8 @@ def fit_friction(law: str, dq: np.ndarray, residual: np.ndarray,
         for k, name in enumerate(names):
             values[name][j], errors[name][j] = x[k], se[k]
         used[j] = int(keep.sum())
+        if progress is not None:
+            progress(j + 1, dq.shape[1])
     return FrictionFit(law, values, errors, used, float(min_speed))
 
 
@@ -261,7 +266,8 @@ def _joint_friction(fit: FrictionFit, Y: np.ndarray, dq: np.ndarray, tau: np.nda
 
 
 def identify(log: Any, robot: Any, law: str, window: int = 21, min_speed: float = 0.02,
-             rigid_body: bool = False) -> tuple[FrictionFit, ReplayResult, np.ndarray]:  # fmt: skip
+             rigid_body: bool = False, progress: Callable[[int, int], None] | None = None,
+             ) -> tuple[FrictionFit, ReplayResult, np.ndarray]:  # fmt: skip
     """Fit ``law`` to ``log`` with ``robot``'s rigid-body model (or with its own, too).
 
     With ``rigid_body``, the friction is first fitted jointly with unconstrained base
@@ -271,6 +277,9 @@ def identify(log: Any, robot: Any, law: str, window: int = 21, min_speed: float 
     friction is refitted on τ − Y·π for its standard errors (conditional on π); the JSON
     gains a ``rigid_body`` entry.
 
+    ``progress(done, total)`` is called after each joint's friction fit (``total``: the
+    joints, twice with ``rigid_body``).
+
     Returns:
         The fit, a :class:`~fcc_pin.identification.replay.ReplayResult` whose prediction
         is the rigid body + the fitted friction (its ``extra`` holds the fit's JSON), and
@@ -278,7 +287,14 @@ def identify(log: Any, robot: Any, law: str, window: int = 21, min_speed: float 
     """
     motion = estimate_motion(log, window)
     rigid = rigid_body_torque(robot, motion)
-    fit = fit_friction(law, motion.dq, log.tau - rigid, min_speed)
+    n, rounds = motion.dq.shape[1], 2 if rigid_body else 1
+
+    def step(offset: int) -> Callable[[int, int], None] | None:
+        if progress is None:
+            return None
+        return lambda done, _n: progress(offset + done, rounds * n)
+
+    fit = fit_friction(law, motion.dq, log.tau - rigid, min_speed, step(0))
     extra: dict[str, Any] = {}
     if rigid_body:
         from fcc_pin.identification.rigid_body import fit_rigid_body, regressor
@@ -291,7 +307,7 @@ def identify(log: Any, robot: Any, law: str, window: int = 21, min_speed: float 
         joint_fit = FrictionFit(law, values, fit.errors, fit.samples, fit.min_speed)
         body = fit_rigid_body(robot, Y, log.tau - joint_fit.torque(motion.dq))
         rigid = (Y @ body.parameters).reshape(log.tau.shape)
-        fit = fit_friction(law, motion.dq, log.tau - rigid, min_speed)
+        fit = fit_friction(law, motion.dq, log.tau - rigid, min_speed, step(n))
         extra["rigid_body"] = body.to_json()
     predicted = rigid + fit.torque(motion.dq)
     result = ReplayResult(robot.joint_names, log.t, log.tau, predicted,

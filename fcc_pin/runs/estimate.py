@@ -40,6 +40,7 @@ def estimate_seconds(
     robot: Any = None,
     *,
     local: bool = True,
+    extra_aba: float = 0.0,
 ) -> float:
     """Estimated wall time (s) of ``configs``: one run alone, or many in batches.
 
@@ -54,6 +55,8 @@ def estimate_seconds(
             start-up, :data:`~fcc_pin.progress.WORKER_START`, is added when there are
             several); a Dask cluster's threads are taken as they are (already started,
             idle), at this machine's speed.
+        extra_aba: Further work of the command that the workers share with the runs
+            (``reproduce``'s figures), in bare ``aba`` calls of the first config's robot.
 
     Returns:
         Seconds; 0 for no run.
@@ -77,18 +80,22 @@ def estimate_seconds(
             robot = None
         datas.append(data)
         floor_of.append(floors[key])
+    extra = extra_aba * floor_of[0]
     if len(configs) == 1:
-        return seconds_of(datas[0], floor_of[0]) / cpu_share(1, alone)
+        return (seconds_of(datas[0], floor_of[0]) + extra) / cpu_share(1, alone)
     if not local:
-        return many_seconds(datas, floor_of, max(1, workers or 1))
+        threads = max(1, workers or 1)
+        return many_seconds(datas, floor_of, threads) + extra / threads
     processes = (os.cpu_count() or 1) if workers is None else workers
     start = WORKER_START if processes > 1 else 0.0  # one worker runs in this process
     parallel = parallel_workers(workers)
-    return start + many_seconds(datas, floor_of, parallel) / cpu_share(parallel, alone)
+    busy = many_seconds(datas, floor_of, parallel) + extra / parallel
+    return start + busy / cpu_share(parallel, alone)
 
 
 def announce_runs(what: str, configs: Sequence[RunConfig], session: Any = None,
-                  workers: int | None = 1, robot: Any = None) -> float | None:  # fmt: skip
+                  workers: int | None = 1, robot: Any = None,
+                  extra_aba: float = 0.0) -> float | None:  # fmt: skip
     """Print the estimate line of ``configs`` (see :func:`fcc_pin.progress.announce`).
 
     Nothing is computed while printing is off (a library call) or once the command's
@@ -101,6 +108,7 @@ def announce_runs(what: str, configs: Sequence[RunConfig], session: Any = None,
             its Dask cluster's threads); ``None`` → ``workers``.
         workers: Local worker processes when there is no session (``None``: every core).
         robot: The first config's loaded robot (see :func:`estimate_seconds`).
+        extra_aba: Further shared work (see :func:`estimate_seconds`).
 
     Returns:
         The estimate (s), or ``None`` when nothing was estimated.
@@ -109,6 +117,6 @@ def announce_runs(what: str, configs: Sequence[RunConfig], session: Any = None,
         return None
     local = session is None or session.kind != "dask"
     parallel = workers if session is None else session.capacity()
-    seconds = estimate_seconds(configs, parallel, robot, local=local)
+    seconds = estimate_seconds(configs, parallel, robot, local=local, extra_aba=extra_aba)
     announce(what, seconds)
     return seconds
