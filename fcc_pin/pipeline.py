@@ -47,8 +47,9 @@ REPORT_ABA = 1.1e7
 """``reproduce``'s figures, animations and report, in bare ``aba`` calls of the paper arm.
 
 Measured: 15.0 s of CPU time from "drawing the figures" to "wrote 22 figures" in
-``reproduce(workers=1)``, with one ``aba`` at 1.32 µs in the same process; the workers
-share it like the runs (:func:`fcc_pin.runs.estimate.estimate_seconds`).
+``reproduce(workers=1)``, with one ``aba`` at 1.32 µs in the same process. Two workers
+do not shorten it (39.8-56.6 s of wall time at a share of ≈ 0.35 of a core), so it is
+priced as one process's work (:func:`fcc_pin.runs.estimate.estimate_seconds`).
 """
 
 
@@ -132,7 +133,7 @@ def reproduce(
             todo = list(configs.values())
             if studies:
                 todo += study_configs(base, quick)
-            announce_runs("reproduce", todo, session, extra_aba=REPORT_ABA)
+            announce_runs("reproduce", todo, session, extra_aba=REPORT_ABA, kept=True)
             with bar(len(configs), unit="run", desc="reproduce") as update:
                 results = session.results(configs, _counted(run_progress(progress, len(configs)),
                                                            update, len(configs)))  # fmt: skip

@@ -62,6 +62,7 @@ __all__ = [
     "Bar",
     "aba_seconds",
     "announce",
+    "batch_factor",
     "bar",
     "configure",
     "cpu_share",
@@ -71,6 +72,7 @@ __all__ = [
     "many_seconds",
     "message",
     "pending",
+    "periods",
     "run_cost",
     "seconds_of",
     "share_now",
@@ -123,6 +125,16 @@ THRESHOLD = 10.0
 def _section(data: Mapping[str, Any], name: str) -> Mapping[str, Any]:
     value = data.get(name, {})
     return value if isinstance(value, Mapping) else {}
+
+
+def periods(data: Mapping[str, Any]) -> float:
+    """Control periods of a run: ``sim.duration / sim.period`` (0 if unreadable)."""
+    sim = _section(data, "sim")
+    try:
+        steps = float(sim.get("duration", 20.0)) / float(sim.get("period", 1e-3))
+    except (TypeError, ValueError, ZeroDivisionError):
+        return 0.0
+    return steps if math.isfinite(steps) and steps > 0.0 else 0.0
 
 
 def run_cost(data: Mapping[str, Any]) -> float:
@@ -240,12 +252,27 @@ def seconds_of(data: Mapping[str, Any], aba_s: float, *, batched: bool = False) 
     return run_cost(data) * factor * ABA_PER_UNIT * aba_s
 
 
+def batch_factor(integrator: str, size: int) -> float:
+    """Wall time per run in a lockstep batch of ``size`` runs relative to alone.
+
+    :data:`BATCH_FACTOR` for large batches; a batch also has a fixed part of about one
+    run's overhead, spread over its runs: ``f + (1 − f) / size`` (1 alone).
+
+    Args:
+        integrator: The runs' ``plant.integrator``.
+        size: Runs in the batch (≥ 1).
+    """
+    factor = BATCH_FACTOR.get(integrator, 1.0)
+    return factor + (1.0 - factor) / max(1, size)
+
+
 def many_seconds(
     datas: Sequence[Mapping[str, Any]],
     aba_s: float | Sequence[float],
     workers: int = 1,
     *,
     batched: bool = True,
+    sizes: Sequence[int] | None = None,
 ) -> float:
     """Estimated wall time (s) of many runs on ``workers`` parallel workers.
 
@@ -258,12 +285,20 @@ def many_seconds(
             of several robots).
         workers: Workers that really run in parallel (≥ 1; cores, not processes).
         batched: The runs step in lockstep batches (more than one run).
+        sizes: The size of each run's batch (:func:`batch_factor`); ``None``: large
+            batches (:data:`BATCH_FACTOR`).
     """
     if not datas:
         return 0.0
     together = batched and len(datas) > 1
     floors = [aba_s] * len(datas) if isinstance(aba_s, (int, float)) else list(aba_s)
-    times = [seconds_of(d, f, batched=together) for d, f in zip(datas, floors, strict=True)]
+    times = [seconds_of(d, f) for d, f in zip(datas, floors, strict=True)]
+    if together:
+        integrators = [str(_section(d, "plant").get("integrator", "sticking")) for d in datas]
+        given = sizes if sizes is not None else [0] * len(datas)
+        factors = [BATCH_FACTOR.get(i, 1.0) if sizes is None else batch_factor(i, k)
+                   for i, k in zip(integrators, given, strict=True)]  # fmt: skip
+        times = [t * f for t, f in zip(times, factors, strict=True)]
     return max(sum(times) / max(1, min(workers, len(datas))), max(times))
 
 

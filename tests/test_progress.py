@@ -26,6 +26,7 @@ from fcc_pin.config import config_to_dict, load_config
 from fcc_pin.errors import FccPinError
 from fcc_pin.loop.memory import physical_memory_bytes
 from fcc_pin.runs.estimate import estimate_seconds
+from fcc_pin.runs.plan import default_batch_size
 
 FLOOR = 1e-6
 """A fixed ``aba`` time (s) for ratio tests."""
@@ -104,16 +105,33 @@ def test_typed_configs_are_priced_with_the_same_model(fixed_floor):
     assert one == pytest.approx(progress.seconds_of(config_to_dict(base), FLOOR))
     long = base.with_(sim__duration=200.0, sim__substeps=20)
     assert estimate_seconds([long]) / one == pytest.approx(10 * (2 + 0.7 * 20) / (2 + 0.7 * 10))
-    many = estimate_seconds([base] * 6, workers=2)
+    # 64 equal runs: the session's batches (4 per worker) step in lockstep, the per-run
+    # factor f + (1 − f) / size of the batch; the workers share them.
     cores = min(2, os.cpu_count() or 1)
-    batched = 6 * progress.BATCH_FACTOR["sticking"] * one
-    assert many == pytest.approx(progress.WORKER_START + batched / cores)
-    assert estimate_seconds([base] * 6, workers=1) == pytest.approx(batched)  # in-process
-    # Other work (reproduce's figures), in aba calls, is shared by the same workers.
+    for workers, size in ((1, 16), (2, 8)):
+        assert default_batch_size(64, workers) == size
+        batched = 64 * progress.batch_factor("sticking", size) * one
+        start = progress.WORKER_START if workers > 1 else 0.0  # one worker: in-process
+        expected = start + batched / min(workers, cores)
+        assert estimate_seconds([base] * 64, workers=workers) == pytest.approx(expected)
+        # Work after the runs (reproduce's figures, in aba calls) is one process's.
+        assert estimate_seconds([base] * 64, workers=workers, extra_aba=1e6) == pytest.approx(
+            expected + 1e6 * FLOOR
+        )
+        # Kept results cost KEPT_ABA per control period and run, shared by the workers.
+        kept = 64 * 20_000 * estimate_module.KEPT_ABA * FLOOR / min(workers, cores)
+        assert estimate_seconds([base] * 64, workers=workers, kept=True) == pytest.approx(
+            expected + kept
+        )
     assert estimate_seconds([base], extra_aba=1e6) == pytest.approx(one + 1e6 * FLOOR)
-    assert estimate_seconds([base] * 6, workers=2, extra_aba=1e6) == pytest.approx(
-        progress.WORKER_START + (batched + 1e6 * FLOOR) / cores
-    )
+
+
+def test_a_batch_spreads_a_fixed_part_over_its_runs():
+    for integrator, f in progress.BATCH_FACTOR.items():
+        assert progress.batch_factor(integrator, 1) == 1.0  # alone
+        for size in (2, 8, 64):
+            assert progress.batch_factor(integrator, size) == pytest.approx(f + (1 - f) / size)
+        assert progress.batch_factor(integrator, 10**9) == pytest.approx(f)
 
 
 def test_the_calibration_times_real_aba_calls(paper_robot):
@@ -147,12 +165,12 @@ def test_the_estimate_is_divided_by_the_share_of_a_core(fixed_floor, monkeypatch
     cores = os.cpu_count() or 1
     parallel = min(2, cores)
     share = min(1.0, cores / (cores / 0.4 - 1 + parallel))
-    batched = 6 * progress.BATCH_FACTOR["sticking"] * quiet
-    assert estimate_seconds([base] * 6, workers=2) == pytest.approx(
+    batched = 64 * progress.batch_factor("sticking", default_batch_size(64, 2)) * quiet
+    assert estimate_seconds([base] * 64, workers=2) == pytest.approx(
         progress.WORKER_START + batched / parallel / share
     )
     # A Dask cluster's threads run elsewhere: no share of this machine.
-    assert estimate_seconds([base] * 6, workers=2, local=False) == pytest.approx(batched / 2)
+    assert estimate_seconds([base] * 64, workers=2, local=False) == pytest.approx(batched / 2)
 
 
 @pytest.mark.parametrize(("seconds", "text"), [(8.24, "8.2 s"), (250.0, "4 min 10 s"),

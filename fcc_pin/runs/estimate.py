@@ -3,7 +3,8 @@
 :func:`estimate_seconds` loads each distinct robot once, times bare ``pinocchio.aba``
 calls on it (:func:`fcc_pin.progress.aba_seconds`, ≈ 1 ms) and prices the runs with
 the cost model of :mod:`fcc_pin.progress` — alone, or in lockstep batches shared by the
-workers, each with its share of a core on a busy machine. It allocates no run and
+workers (cut into the session's batches), each with its share of a core on a busy
+machine. It allocates no run and
 compiles nothing, so it can be printed before a run of days starts.
 """
 
@@ -21,11 +22,21 @@ from fcc_pin.progress import (
     cpu_share,
     many_seconds,
     pending,
+    periods,
     seconds_of,
     share_now,
 )
+from fcc_pin.runs.plan import plan_batches
 
-__all__ = ["announce_runs", "estimate_seconds", "parallel_workers"]
+__all__ = ["KEPT_ABA", "announce_runs", "estimate_seconds", "parallel_workers"]
+
+KEPT_ABA = 7.1
+"""Per control period of a run whose full result a session keeps and returns, in bare
+``aba`` calls: the reference, M̄, the metrics and the result sent back.
+
+Measured: ``reproduce(workers=1)``'s runs took 25.7 s of CPU where the cost model prices
+their loops at 17.6 s (``aba`` 1.32 µs): 0.19 s more per 20-s run.
+"""
 
 
 def parallel_workers(workers: int | None) -> int:
@@ -41,6 +52,7 @@ def estimate_seconds(
     *,
     local: bool = True,
     extra_aba: float = 0.0,
+    kept: bool = False,
 ) -> float:
     """Estimated wall time (s) of ``configs``: one run alone, or many in batches.
 
@@ -55,8 +67,10 @@ def estimate_seconds(
             start-up, :data:`~fcc_pin.progress.WORKER_START`, is added when there are
             several); a Dask cluster's threads are taken as they are (already started,
             idle), at this machine's speed.
-        extra_aba: Further work of the command that the workers share with the runs
-            (``reproduce``'s figures), in bare ``aba`` calls of the first config's robot.
+        extra_aba: Further work of the command after the runs (``reproduce``'s figures),
+            in bare ``aba`` calls of the first config's robot; not sped up by the workers
+            (measured: the figures' wall time is their CPU time over the share of a core).
+        kept: The session keeps every run's full result (:data:`KEPT_ABA`).
 
     Returns:
         Seconds; 0 for no run.
@@ -83,19 +97,25 @@ def estimate_seconds(
     extra = extra_aba * floor_of[0]
     if len(configs) == 1:
         return (seconds_of(datas[0], floor_of[0]) + extra) / cpu_share(1, alone)
+    parallel = max(1, workers or 1) if not local else parallel_workers(workers)
+    sizes = [0] * len(datas)
+    for batch in plan_batches(datas, parallel):  # the session's batches
+        for i in batch:
+            sizes[i] = len(batch)
+    runs = many_seconds(datas, floor_of, parallel, sizes=sizes)
+    if kept:
+        kept_s = (periods(d) * KEPT_ABA * f for d, f in zip(datas, floor_of, strict=True))
+        runs += sum(kept_s) / parallel
     if not local:
-        threads = max(1, workers or 1)
-        return many_seconds(datas, floor_of, threads) + extra / threads
+        return runs + extra
     processes = (os.cpu_count() or 1) if workers is None else workers
     start = WORKER_START if processes > 1 else 0.0  # one worker runs in this process
-    parallel = parallel_workers(workers)
-    busy = many_seconds(datas, floor_of, parallel) + extra / parallel
-    return start + busy / cpu_share(parallel, alone)
+    return start + (runs + extra) / cpu_share(parallel, alone)
 
 
 def announce_runs(what: str, configs: Sequence[RunConfig], session: Any = None,
-                  workers: int | None = 1, robot: Any = None,
-                  extra_aba: float = 0.0) -> float | None:  # fmt: skip
+                  workers: int | None = 1, robot: Any = None, extra_aba: float = 0.0,
+                  kept: bool = False) -> float | None:  # fmt: skip
     """Print the estimate line of ``configs`` (see :func:`fcc_pin.progress.announce`).
 
     Nothing is computed while printing is off (a library call) or once the command's
@@ -108,7 +128,8 @@ def announce_runs(what: str, configs: Sequence[RunConfig], session: Any = None,
             its Dask cluster's threads); ``None`` → ``workers``.
         workers: Local worker processes when there is no session (``None``: every core).
         robot: The first config's loaded robot (see :func:`estimate_seconds`).
-        extra_aba: Further shared work (see :func:`estimate_seconds`).
+        extra_aba: Further work after the runs (see :func:`estimate_seconds`).
+        kept: The runs' full results are kept (see :func:`estimate_seconds`).
 
     Returns:
         The estimate (s), or ``None`` when nothing was estimated.
@@ -117,6 +138,7 @@ def announce_runs(what: str, configs: Sequence[RunConfig], session: Any = None,
         return None
     local = session is None or session.kind != "dask"
     parallel = workers if session is None else session.capacity()
-    seconds = estimate_seconds(configs, parallel, robot, local=local, extra_aba=extra_aba)
+    seconds = estimate_seconds(configs, parallel, robot, local=local, extra_aba=extra_aba,
+                               kept=kept)  # fmt: skip
     announce(what, seconds)
     return seconds
