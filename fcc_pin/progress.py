@@ -106,10 +106,12 @@ semi-implicit Euler.
 """
 
 WORKER_START = 3.0
-"""Seconds to start local worker processes (imports, the kernels' cache; in parallel).
+"""Seconds to start local worker processes (imports, the kernels' cache; in parallel)
+with a whole core each.
 
-The stability evaluator measured ≈ 1.5 s per worker on the quiet 2-core machine; a busy
-machine takes longer, which the estimate does not see.
+The stability evaluator measured ≈ 1.5 s per worker on the quiet 2-core machine. It is
+CPU work, so a busy machine takes longer: the estimate divides it by the share of a
+core each worker gets (:func:`cpu_share`).
 """
 
 CALIBRATION_CALLS = 200

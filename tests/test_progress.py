@@ -167,7 +167,7 @@ def test_the_estimate_is_divided_by_the_share_of_a_core(fixed_floor, monkeypatch
     share = min(1.0, cores / (cores / 0.4 - 1 + parallel))
     batched = 64 * progress.batch_factor("sticking", default_batch_size(64, 2)) * quiet
     assert estimate_seconds([base] * 64, workers=2) == pytest.approx(
-        progress.WORKER_START + batched / parallel / share
+        (progress.WORKER_START + batched / parallel) / share
     )
     # A Dask cluster's threads run elsewhere: no share of this machine.
     assert estimate_seconds([base] * 64, workers=2, local=False) == pytest.approx(batched / 2)

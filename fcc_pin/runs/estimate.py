@@ -110,7 +110,7 @@ def estimate_seconds(
         return runs + extra
     processes = (os.cpu_count() or 1) if workers is None else workers
     start = WORKER_START if processes > 1 else 0.0  # one worker runs in this process
-    return start + (runs + extra) / cpu_share(parallel, alone)
+    return (start + runs + extra) / cpu_share(parallel, alone)
 
 
 def announce_runs(what: str, configs: Sequence[RunConfig], session: Any = None,
