@@ -33,6 +33,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         force=args.force,
         workers=args.jobs or None,  # --jobs 0: every core, as before
         progress=_progress,
+        retune=args.retune,
     )
     print(format_table(reproduction))
     print(
@@ -210,7 +211,7 @@ def _log_inputs(args: argparse.Namespace, law: str | None = None) -> tuple[objec
     config = load_config(args.config, args.set)
     window = check_window(args.window)
     if args.out:
-        from fcc_pin.report.stability_figures import check_output
+        from fcc_pin.experiments.output import check_output
 
         check_output(args.out, args.force)
     robot = load_robot_from_config(config.robot)
@@ -289,15 +290,22 @@ def _cmd_tune(args: argparse.Namespace) -> int:
 
 
 def _cmd_verdicts(args: argparse.Namespace) -> int:
+    from fcc_pin.experiments.analysis.fair_verdicts import fair_verdicts
     from fcc_pin.experiments.tuning import DEFAULT_PATH, load_tuning
-    from fcc_pin.experiments.tuning.verdicts import format_verdicts, run_verdicts, save_verdicts
+    from fcc_pin.experiments.tuning.verdicts import run_verdicts, save_verdicts
     from fcc_pin.runs import Session
 
     tuning = load_tuning(args.tuned or DEFAULT_PATH)
     started = time.perf_counter()
     with Session(args.jobs or None) as session, _bars.bar(0, unit="run", desc="verdicts") as bar:
         data = run_verdicts(tuning, session=session, progress=bar)
-    print(format_verdicts(data))
+    judged = fair_verdicts(data, ())
+    mark = {True: "holds", False: "fails", None: "n/a"}
+    print(" | ".join(judged.labels) + " | claim")
+    for row in judged.rows:
+        print(" | ".join(f"{mark[h]:<5}" for h in row.holds) + f" | {row.claim}")
+    changed = [r.claim for r in judged.changed()]
+    print(f"{len(changed)} of {len(judged.rows)} verdicts change with tuning or sensing")
     print(f"wrote {save_verdicts(data, *([args.out] if args.out else []))}")
     _progress(f"verdicts in {time.perf_counter() - started:.0f} s")
     return 0
@@ -351,6 +359,10 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--no-studies", action="store_true",
                      help="skip the open-choice studies (the default; kept for old scripts)")
     rep.add_argument("--quick", action="store_true", help="shorter open-choice studies")
+    rep.add_argument("--retune", action="store_true",
+                     help="rerun the equal-budget tuning and the three verdicts (≈ 1300 "
+                          "runs, ≈ 13 min on one worker) instead of reading the package's "
+                          "cache")  # fmt: skip
     rep.set_defaults(func=_cmd_reproduce)
 
     rob = sub.add_parser("robustness", help="TDC/NTSM/FCC under sensors, friction, disturbances")
@@ -455,8 +467,8 @@ def build_parser() -> argparse.ArgumentParser:
     stab.set_defaults(func=_cmd_stability)
 
     tune = sub.add_parser("tune", help="tune every compared controller alike (issue 19)")
-    tune.add_argument("--budget", type=int, default=20,
-                      help="parameter sets per controller and sensing (default 20)")
+    tune.add_argument("--budget", type=int, default=40,
+                      help="parameter sets per controller and sensing (default 40)")
     tune.add_argument("--sensing", default="ideal,realistic",
                       help="sensing presets, comma-separated (default ideal,realistic)")
     tune.add_argument("--controllers", default="tdc,ntsm,fcc,ivf,fls",

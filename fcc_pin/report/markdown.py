@@ -25,6 +25,7 @@ from fcc_pin.report.labels import controller_label, controller_order
 from fcc_pin.report.sections import model_check_section, results_section, study_section
 from fcc_pin.report.setup_section import setup_section
 from fcc_pin.report.var_definition import var_definition_section
+from fcc_pin.report.verdicts_section import verdicts_section, verdicts_summary
 from fcc_pin.version import __version__
 
 __all__ = ["render_markdown"]
@@ -54,6 +55,7 @@ def render_markdown(
         *_comparison_section(findings),
         *_measured_section(findings, by_name, directory),
         *_claims_section(findings),
+        *verdicts_section(findings),
         *_discussion_section(findings.discussion),
         *study_section(findings.studies, by_name, directory, findings.substep_check),
         *_appendix(reproduction.base),
@@ -77,19 +79,35 @@ def _header(findings: Findings) -> list[str]:
     ]
 
 
+_PAPER_PARAMETERS = (
+    "With the paper's parameters (FCC as published with our default η = 2000, the paper "
+    "states none; the baselines at our defaults, tuned for RMS on these very cases; ideal "
+    "sensing — not an equal-tuning comparison, see section 6.4)"
+)
+"""The label of every summary line that compares controllers on the default runs."""
+
+
 def _summary(findings: Findings) -> list[str]:
     """How many of the paper's testable claims hold (ours apart), and two discussion lines."""
-    tested = findings.tested_claims
-    untested = len(findings.claims) - len(tested)
+    sentences = findings.sentences
+    tested = findings.tested_sentences
+    untested = len(sentences) - len(tested)
+    parts = findings.tested_claims
     return [
         "## Summary",
         "",
-        f"- {findings.holding_claims}/{len(tested)} testable claims of the paper "
-        "hold in our measurements (section 6.2)"
-        + (f"; {untested} could not be tested with the runs made." if untested else "."),
+        f"- {findings.holding_sentences}/{len(tested)} testable claims of the paper "
+        "hold in our measurements (section 6.2; one claim per quoted sentence, holding when "
+        f"every tested sub-part holds; {findings.holding_claims}/{len(parts)} tested sub-parts "
+        "hold)" + (f"; {untested} could not be tested with the runs made." if untested else "."),
         f"- {findings.holding_criteria}/{len(findings.tested_criteria)} of our own reproduction "
         "criteria hold (section 6.3; not the paper's claims, not counted above).",
-        *(f"- {d}" for d in findings.discussion[:2]),
+        *(
+            [f"- {_PAPER_PARAMETERS}: " + " ".join(findings.discussion[:2])]
+            if findings.discussion
+            else []
+        ),  # fmt: skip
+        *verdicts_summary(findings),
         "",
     ]
 
@@ -134,9 +152,18 @@ def _claims_section(findings: Findings) -> list[str]:
         )
         for s, by in findings.orderings.items()
     ]
-    verdicts = [
-        (c.claim, c.where, f"“{c.quote}”", c.measured, yes_no(c.holds)) for c in findings.claims
-    ]
+    verdicts = []
+    for sentence in findings.sentences:
+        many = len(sentence.parts) > 1
+        if many:
+            verdicts.append((f"**{sentence.number}**", "", sentence.where, f"“{sentence.quote}”",
+                             f"{len(sentence.parts)} sub-parts below",
+                             yes_no(sentence.holds)))  # fmt: skip
+        for k, c in enumerate(sentence.parts):
+            number = f"{sentence.number}{chr(ord('a') + k)}" if many else f"**{sentence.number}**"
+            verdicts.append((number, c.claim, "" if many else c.where,
+                             "" if many else f"“{c.quote}”", c.measured,
+                             yes_no(c.holds)))  # fmt: skip
     ours = [(c.criterion, c.measured, yes_no(c.holds)) for c in findings.criteria]
     return [
         "## 6. Orderings, the paper's claims and our criteria",
@@ -149,11 +176,15 @@ def _claims_section(findings: Findings) -> list[str]:
         "",
         "### 6.2 The paper's claims",
         "",
-        "Each claim in the paper's words, with its section. Where the paper gives no "
-        "definition (transient, convergence, smooth, jitter, outlier, evenly distributed) the "
+        "One claim per quoted sentence of the paper, in the paper's order, with its section; "
+        "a sentence that makes several checkable statements (per joint, per start, per "
+        "controller, or its numbers and its arithmetic) is one claim with its sub-parts "
+        "(2a, 2b, …) listed under it, and holds when every tested sub-part holds. Where the "
+        "paper gives no definition (accurate, transient, convergence, smooth, jitter, "
+        "outlier, evenly distributed) or no tolerance (its percentages and variances) the "
         "claim column states ours.",
         "",
-        table(("claim", "section", "the paper", "measured", "holds"), verdicts),
+        table(("#", "claim", "section", "the paper", "measured", "holds"), verdicts),
         "",
         "### 6.3 Our reproduction criteria (not the paper's claims)",
         "",
@@ -166,9 +197,11 @@ def _claims_section(findings: Findings) -> list[str]:
 
 
 def _discussion_section(disc: Sequence[str]) -> list[str]:
-    """Section 6: the discussion's sentences as bullets."""
+    """Section 7: the discussion's sentences as bullets, under the runs' label."""
     return [
         "## 7. Discussion (computed from the measured numbers)",
+        "",
+        f"{_PAPER_PARAMETERS[0].upper()}{_PAPER_PARAMETERS[1:]}:",
         "",
         *(f"- {d}" for d in disc),
         "",

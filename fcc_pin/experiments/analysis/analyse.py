@@ -10,6 +10,7 @@ from fcc_pin.experiments.analysis.claims import claims_table
 from fcc_pin.experiments.analysis.comparison import fcc_gains, orderings, paper_comparison
 from fcc_pin.experiments.analysis.criteria import criteria_table
 from fcc_pin.experiments.analysis.discussion import discussion
+from fcc_pin.experiments.analysis.fair_verdicts import fair_verdicts
 from fcc_pin.experiments.analysis.findings import (
     Findings,
     Reproduction,
@@ -28,6 +29,7 @@ from fcc_pin.experiments.analysis.var_readings import var_argument, var_readings
 from fcc_pin.experiments.metrics import window_slice
 from fcc_pin.experiments.tde_error import tde_error
 from fcc_pin.experiments.transient import cycle_length
+from fcc_pin.experiments.tuning.verdicts import VerdictData
 from fcc_pin.model.check import ModelCheckReport
 
 __all__ = ["analyse", "tde_figure"]
@@ -41,6 +43,7 @@ def analyse(
     model_check: ModelCheckReport | None = None,
     substep_check: SubstepCheck | None = None,
     timings: Mapping[str, float] | None = None,
+    verdicts: VerdictData | str | None = None,
 ) -> Findings:
     """Every number and verdict the report shows, from the runs.
 
@@ -54,6 +57,9 @@ def analyse(
         model_check: The model check, carried for its section.
         substep_check: The sub-step check, carried for its section.
         timings: Extra wall times (label → s) for the header.
+        verdicts: The evaluation runs of the three verdict conditions
+            (:mod:`fcc_pin.experiments.tuning.verdicts`), judged here with the claims
+            table's functions, or one line saying why there are none.
     """
     scenarios = list(reproduction.results)
     cycle_rms = {} if transients is None else {
@@ -62,6 +68,12 @@ def analyse(
     smoothness = input_statistics(reproduction)
     tde = tde_statistics(reproduction)
     results = reproduction.results
+    claims = claims_table(reproduction, transients, smoothness, tde)
+    fair = {}
+    if isinstance(verdicts, str):
+        fair = {"verdicts_missing": verdicts}
+    elif verdicts is not None:
+        fair = {"verdicts": fair_verdicts(verdicts, claims)}
     return Findings(
         reproduction=reproduction,
         transients=transients,
@@ -69,15 +81,17 @@ def analyse(
         model_check=model_check,
         substep_check=substep_check,
         timings=dict(timings or {}),
-        claims=claims_table(reproduction, transients, smoothness, tde),
+        claims=claims,
         criteria=criteria_table(reproduction),
         comparison=paper_comparison(reproduction),
-        orderings={s: {f: tuple(orderings(by, f)) for f in ("RMS", "Var")}
-                   for s, by in reproduction.metrics.items()},  # fmt: skip
+        orderings={
+            s: {f: tuple(orderings(by, f)) for f in ("RMS", "Var")}
+            for s, by in reproduction.metrics.items()
+        },  # fmt: skip
         smoothness=smoothness,
         tde=tde,
         var_readings=var_readings(reproduction),
-        var_argument=var_argument(reproduction),
+        var_argument=var_argument(reproduction, transients),
         discussion=discussion(reproduction),
         transient_sentences=() if transients is None else transient_sentences(transients),
         tde_sentences=tde_sentences(tde, scenarios),
@@ -86,15 +100,22 @@ def analyse(
         loop_time=sum(r.wall_time for by in results.values() for r in by.values()),
         improvements=reproduction.improvements(),
         gains=fcc_gains(reproduction),
-        window_starts={(s, n): float(r.t[window_slice(r).start])
-                       for s, by in results.items() for n, r in by.items()},  # fmt: skip
+        window_starts={
+            (s, n): float(r.t[window_slice(r).start])
+            for s, by in results.items()
+            for n, r in by.items()
+        },  # fmt: skip
         tde_figure=tde_figure(reproduction),
         cycle_rms=cycle_rms,
-        first_cycle_ratio={k: float(c[0] / c[1]) if c.size > 1 and c[1] > 0 else None
-                           for k, c in cycle_rms.items()},  # fmt: skip
-        transient_samples={} if transients is None else {
+        first_cycle_ratio={
+            k: float(c[0] / c[1]) if c.size > 1 and c[1] > 0 else None for k, c in cycle_rms.items()
+        },  # fmt: skip
+        transient_samples={}
+        if transients is None
+        else {
             k: min(r.t.shape[0], 2 * cycle_length(r)) for k, r in transients.results.items()
         },  # fmt: skip
+        **fair,
     )
 
 
