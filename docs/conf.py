@@ -71,6 +71,7 @@ API_PAGES: tuple[tuple[str, str, str], ...] = (
     ("loop", "fcc_pin.loop", "The sampled-data loop"),
     ("controllers", "fcc_pin.controllers", "Controllers"),
     ("runs", "fcc_pin.runs", "The run layer"),
+    ("progress", "fcc_pin.progress", "Time estimates and progress bars"),
     ("experiments", "fcc_pin.experiments", "Experiments"),
     ("analysis", "fcc_pin.experiments.analysis", "Analysis: the Findings"),
     ("tuning", "fcc_pin.experiments.tuning", "Equal tuning and fair verdicts"),

@@ -42,6 +42,7 @@ from fcc_pin.experiments.tuning.protocol import (
     clip_limit,
     config_hash,
     controller_defaults,
+    priced_configs,
 )
 from fcc_pin.experiments.tuning.space import (
     ERROR_DYNAMICS,
@@ -216,6 +217,21 @@ def test_stage_two_draws_inside_a_box_around_the_first_stage_choice():
 
 
 TINY = tuple(Case(friction=f, amplitude=0.8, frequency=0.4, duration=0.4, seed=1) for f in (0, 80))
+
+
+def test_the_estimate_prices_every_run_of_the_staged_protocol():
+    """References and stage 1 as they will run; each later round's run as a stage-1 run."""
+    base = default_base_config()
+    protocol = TuningProtocol(budget=7, sensings=("ideal",), controllers=("ivf", "tdc"), cases=TINY)
+    priced = priced_configs(protocol, base)
+    assert len(priced) == protocol.n_runs() == (2 * 7 + 1) * len(TINY)
+    first = stage_sizes(7)[0]
+    stage1 = [tuning_config(base, "ideal", case, c, p) for c in ("ivf", "tdc")
+              for p in candidates(c, first, protocol.seed, controller_defaults(c))
+              for case in TINY]  # fmt: skip
+    refs = [tuning_config(base, "ideal", case, "tdc", {}) for case in TINY]
+    assert priced[: len(refs) + len(stage1)] == refs + stage1
+    assert all(c in stage1 for c in priced[len(refs) + len(stage1) :])
 
 
 def test_run_tuning_spends_the_same_budget_and_scores_what_simulate_measures(tmp_path):
