@@ -4,19 +4,19 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 import time
 import warnings
 from collections.abc import Sequence
 
+from fcc_pin import progress as _bars
 from fcc_pin.config import config_to_dict, load_config
 from fcc_pin.errors import FccPinError
 from fcc_pin.version import __version__
 
 
 def _progress(message: str) -> None:
-    print(message, file=sys.stderr, flush=True)
+    _bars.message(message)
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
@@ -45,10 +45,23 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from fcc_pin.experiments.metrics import compute_metrics
-    from fcc_pin.loop.simulation import simulate
+    from fcc_pin.loop.memory import check_run_memory
+    from fcc_pin.model.robot import load_robot_from_config
+    from fcc_pin.runs.estimate import estimate_seconds
 
     config = load_config(args.config, args.set)
-    result = simulate(config)
+    robot = load_robot_from_config(config.robot)
+    # A run refused for memory says only that (one line); any other run prints its
+    # estimate before the loop compiles or allocates anything. --write-log runs the
+    # loop a second time (every sample logged).
+    check_run_memory(config, robot.n_joints)
+    if _bars.pending():
+        runs = 2 if args.write_log else 1
+        _bars.announce("simulate", runs * estimate_seconds([config], robot=robot))
+    from fcc_pin.loop.simulation import simulate
+
+    with _bars.bar(config.n_steps, unit="period", desc="simulate") as update:
+        result = simulate(config, robot=robot, progress=update if update.shown else None)
     metrics = compute_metrics(result)
     if args.save:
         result.save(args.save)
@@ -121,7 +134,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from fcc_pin.experiments.sweep import ProgressBar, build_spec
+    from fcc_pin.experiments.sweep import build_spec
     from fcc_pin.pipeline import sweep
 
     base = load_config(args.config, args.set)
@@ -134,11 +147,14 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         sample_seed=args.sample_seed,
         seeds=args.seeds,
     )
-    bar = ProgressBar()
+    bars: list[_bars.Bar] = []
     where = args.scheduler or (f"{args.workers} local workers" if args.workers else "local workers")
 
+    def update(done: int, total: int) -> None:
+        bars[0](done, total)
+
     def start(todo: int, done: int) -> None:
-        bar.initial = done
+        bars.append(_bars.bar(todo, unit="run", desc="sweep", initial=done))
         _progress(
             f"sweep: {todo + done} points, {todo} to run ({done} already done) on {where} "
             f"→ {args.out}/"
@@ -154,11 +170,12 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             workers=args.workers,
             scheduler=args.scheduler,
             batch_size=args.batch_size,
-            progress=bar,
+            progress=update,
             on_start=start,
         )
     finally:
-        bar.close()
+        for bar in bars:
+            bar.close()
     print(run.summary())
     for path in figures:
         print(f"wrote {path}")
@@ -182,8 +199,11 @@ def _cmd_stability(args: argparse.Namespace) -> int:
     return 0
 
 
-def _log_inputs(args: argparse.Namespace) -> tuple[object, object, object]:
-    """The config, the robot and the validated log of ``replay`` / ``identify``."""
+def _log_inputs(args: argparse.Namespace, law: str | None = None) -> tuple[object, object, object]:
+    """The config, the robot and the validated log of ``replay`` / ``identify`` (``law``).
+
+    The time estimate, from the log's size, comes before the log is read.
+    """
     from fcc_pin.identification.filtering import check_window
     from fcc_pin.identification.log import read_log
     from fcc_pin.model.robot import load_robot_from_config
@@ -195,6 +215,11 @@ def _log_inputs(args: argparse.Namespace) -> tuple[object, object, object]:
 
         check_output(args.out, args.force)
     robot = load_robot_from_config(config.robot)
+    if _bars.pending():
+        from fcc_pin.identification.estimate import log_seconds
+
+        rigid = bool(getattr(args, "rigid_body", False))
+        _bars.announce(args.command, log_seconds(args.log, robot, law, rigid))
     log = read_log(args.log, robot.n_joints, robot.name, min_samples=window)
     return config, robot, log
 
@@ -224,9 +249,11 @@ def _cmd_identify(args: argparse.Namespace) -> int:
     from fcc_pin.identification.fit import identify
     from fcc_pin.identification.outputs import write_identify_outputs
 
-    config, robot, log = _log_inputs(args)
-    fit, result, dq = identify(log, robot, args.friction, args.window, args.min_speed,
-                               args.rigid_body)  # fmt: skip
+    config, robot, log = _log_inputs(args, args.friction)
+    fits = robot.n_joints * (2 if args.rigid_body else 1)  # friction fits, one per joint
+    with _bars.bar(fits, unit="fit", desc="identify") as update:
+        fit, result, dq = identify(log, robot, args.friction, args.window, args.min_speed,
+                                   args.rigid_body, progress=update)  # fmt: skip
     paths = []
     if args.out:
         keys = {k: v for k, v in config_to_dict(config.robot).items() if v not in (None, "", [])}
@@ -245,24 +272,17 @@ def _cmd_identify(args: argparse.Namespace) -> int:
                                                  body["rms_rigid_body_after"], strict=True))
     return _print_result(result, args, table, paths)
 def _cmd_tune(args: argparse.Namespace) -> int:
-    from fcc_pin.experiments.sweep import ProgressBar
     from fcc_pin.experiments.tuning import DEFAULT_PATH, TuningProtocol, run_tuning, save_tuning
-    from fcc_pin.experiments.tuning.protocol import RUN_SECONDS
     from fcc_pin.experiments.tuning.summary import format_tuning
 
     protocol = TuningProtocol(budget=args.budget, sensings=tuple(args.sensing.split(",")),
                               controllers=tuple(args.controllers.split(",")))  # fmt: skip
     where = args.scheduler or f"{args.workers or 'all'} local workers"
-    minutes = protocol.n_runs() * RUN_SECONDS / 60 / max(1, args.workers or os.cpu_count() or 1)
     _progress(f"tune: {protocol.n_runs()} runs ({protocol.budget} parameter sets × "
-              f"{len(protocol.cases)} cases per controller and sensing) on {where}, "
-              f"≈ {minutes:.0f} min at ≈ {RUN_SECONDS:g} s a run per worker")  # fmt: skip
-    bar = ProgressBar()
-    try:
+              f"{len(protocol.cases)} cases per controller and sensing) on {where}")  # fmt: skip
+    with _bars.bar(protocol.n_runs(), unit="run", desc="tune") as bar:
         result = run_tuning(protocol, workers=args.workers, scheduler=args.scheduler,
                             progress=bar)  # fmt: skip
-    finally:
-        bar.close()
     path = save_tuning(result, args.out or DEFAULT_PATH)
     print(format_tuning(result))
     print(f"wrote {path}")
@@ -271,19 +291,14 @@ def _cmd_tune(args: argparse.Namespace) -> int:
 
 def _cmd_verdicts(args: argparse.Namespace) -> int:
     from fcc_pin.experiments.analysis.fair_verdicts import fair_verdicts
-    from fcc_pin.experiments.sweep import ProgressBar
     from fcc_pin.experiments.tuning import DEFAULT_PATH, load_tuning
     from fcc_pin.experiments.tuning.verdicts import run_verdicts, save_verdicts
     from fcc_pin.runs import Session
 
     tuning = load_tuning(args.tuned or DEFAULT_PATH)
-    bar = ProgressBar()
     started = time.perf_counter()
-    try:
-        with Session(args.jobs or None) as session:
-            data = run_verdicts(tuning, session=session, progress=bar)
-    finally:
-        bar.close()
+    with Session(args.jobs or None) as session, _bars.bar(0, unit="run", desc="verdicts") as bar:
+        data = run_verdicts(tuning, session=session, progress=bar)
     judged = fair_verdicts(data, ())
     mark = {True: "holds", False: "fails", None: "n/a"}
     print(" | ".join(judged.labels) + " | claim")
@@ -485,10 +500,21 @@ def _show_warning(message, category, filename, lineno, file=None, line=None) -> 
     print(f"fcc-pin: warning: {message}", file=sys.stderr)
 
 
+def add_quiet(parser: argparse.ArgumentParser) -> None:
+    """Give every command ``--quiet``: no estimate line, progress bar or status line."""
+    for action in parser._subparsers._group_actions if parser._subparsers else ():  # noqa: SLF001
+        for command in getattr(action, "choices", {}).values():
+            command.add_argument("--quiet", action="store_true",
+                                 help="no time estimate, progress bar or status line")  # fmt: skip
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``fcc-pin`` console script."""
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    add_quiet(parser)
+    args = parser.parse_args(argv)
     warnings.showwarning = _show_warning
+    _bars.configure(enabled=not args.quiet)
     try:
         return int(args.func(args))
     except FccPinError as exc:
@@ -497,6 +523,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("fcc-pin: interrupted", file=sys.stderr)
         return 130
+    finally:
+        _bars.configure(enabled=False)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -38,7 +38,9 @@ from fcc_pin.experiments.reproduce import (
     write_reproduction,
 )
 from fcc_pin.experiments.robustness import Robustness
-from fcc_pin.runs import Job, Session
+from fcc_pin.progress import Bar, bar
+from fcc_pin.runs import Job, RunOutcome, Session
+from fcc_pin.runs.estimate import announce_runs
 
 if TYPE_CHECKING:
     from fcc_pin.experiments.stability.boundaries import StabilityReport
@@ -47,6 +49,30 @@ __all__ = ["reproduce", "robustness", "stability", "sweep", "write_stability_out
 
 Progress = Callable[[str], None]
 """Called with one-line progress messages."""
+
+REPORT_ABA = 1.1e7
+"""``reproduce``'s figures, animations and report, in bare ``aba`` calls of the paper arm.
+
+Measured: 15.0 s of CPU time from "drawing the figures" to "wrote 22 figures" in
+``reproduce(workers=1)``, with one ``aba`` at 1.32 µs in the same process. Two workers
+do not shorten it (39.8-56.6 s of wall time at a share of ≈ 0.35 of a core), so it is
+priced as one process's work (:func:`fcc_pin.runs.estimate.estimate_seconds`).
+"""
+
+
+def _counted(
+    on_run: Callable[[Any, RunOutcome], None], update: Bar, total: int
+) -> Callable[[Any, RunOutcome], None]:
+    """``on_run`` of :meth:`~fcc_pin.runs.Session.results` that also moves a bar."""
+    done = 0
+
+    def both(key: Any, outcome: RunOutcome) -> None:
+        nonlocal done
+        done += 1
+        on_run(key, outcome)
+        update(done, total)
+
+    return both
 
 
 def reproduce(
@@ -90,7 +116,7 @@ def reproduce(
     """
     from fcc_pin.experiments import substep_check
     from fcc_pin.experiments.analysis import analyse
-    from fcc_pin.experiments.studies import run_studies
+    from fcc_pin.experiments.studies import run_studies, study_configs
     from fcc_pin.experiments.transient import transient_configs, transients_from
     from fcc_pin.model.check import check_model
     from fcc_pin.report import write_report
@@ -112,7 +138,16 @@ def reproduce(
             configs = {**{("paper", *k): c for k, c in paper.items()},
                        **{("transient", *k): c for k, c in starts.items()},
                        **{("sub-step check", *k): c for k, c in fine.items()}}  # fmt: skip
-            results = session.results(configs, run_progress(progress, len(configs)))
+            # The command's one estimate: these runs, the studies' and the figures.
+            todo = list(configs.values())
+            if studies:
+                todo += study_configs(base, quick)
+            if retune:
+                todo += _retune_configs(base)
+            announce_runs("reproduce", todo, session, extra_aba=REPORT_ABA, kept=True)
+            with bar(len(configs), unit="run", desc="reproduce") as update:
+                results = session.results(configs, _counted(run_progress(progress, len(configs)),
+                                                           update, len(configs)))  # fmt: skip
             part = {name: {k[1:]: r for k, r in results.items() if k[0] == name}
                     for name in ("paper", "transient", "sub-step check")}  # fmt: skip
             reproduction = reproduction_from(base, part["paper"])
@@ -164,6 +199,20 @@ def reproduce(
     return reproduction
 
 
+def _retune_configs(base: RunConfig) -> list[RunConfig]:
+    """The runs of ``--retune``, for the estimate: the tuning's, then the verdicts'.
+
+    The verdicts' tuned conditions run the paper condition's cases with other gains,
+    so each condition is priced as the paper condition's runs.
+    """
+    from fcc_pin.experiments.tuning import TuningProtocol
+    from fcc_pin.experiments.tuning.evaluation import CONDITIONS, evaluation_configs
+    from fcc_pin.experiments.tuning.protocol import priced_configs
+
+    verdicts = list(evaluation_configs(None, base, ("paper",)).values()) * len(CONDITIONS)
+    return priced_configs(TuningProtocol(), base) + verdicts
+
+
 def _fair_verdicts(base: RunConfig, session: Session, retune: bool, say: Progress) -> Any:
     """The three-verdict data (read from the cache, or rerun), or why there is none.
 
@@ -172,9 +221,7 @@ def _fair_verdicts(base: RunConfig, session: Session, retune: bool, say: Progres
         saying why the report has no verdicts (a stale cache, another base setup).
     """
     from fcc_pin.errors import ConfigError
-    from fcc_pin.experiments.sweep import ProgressBar
     from fcc_pin.experiments.tuning import TuningProtocol, load_tuning, run_tuning, save_tuning
-    from fcc_pin.experiments.tuning.protocol import RUN_SECONDS
     from fcc_pin.experiments.tuning.verdicts import load_verdicts, run_verdicts, save_verdicts
 
     if not retune:
@@ -184,20 +231,12 @@ def _fair_verdicts(base: RunConfig, session: Session, retune: bool, say: Progres
             return str(exc)
     protocol = TuningProtocol()
     mark = time.perf_counter()
-    minutes = protocol.n_runs() * RUN_SECONDS / 60 / max(1, session.workers)
-    say(f"retuning: {protocol.n_runs()} runs of the equal-budget protocol, "
-        f"≈ {minutes:.0f} min at ≈ {RUN_SECONDS:g} s a run per worker")  # fmt: skip
-    bar = ProgressBar()
-    try:
-        tuning = run_tuning(protocol, base, session=session, progress=bar)
-    finally:
-        bar.close()
+    say(f"retuning: {protocol.n_runs()} runs of the equal-budget protocol (in the estimate)")
+    with bar(protocol.n_runs(), unit="run", desc="retune") as update:
+        tuning = run_tuning(protocol, base, session=session, progress=update)
     say(f"retuned in {time.perf_counter() - mark:.0f} s; running the three verdicts")
-    bar = ProgressBar()
-    try:
-        data = run_verdicts(tuning, session=session, progress=bar)
-    finally:
-        bar.close()
+    with bar(0, unit="run", desc="verdicts") as update:
+        data = run_verdicts(tuning, session=session, progress=update)
     for path in (save_tuning(tuning), save_verdicts(data)):
         say(f"wrote {path}")
     return data

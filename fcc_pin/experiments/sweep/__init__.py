@@ -11,7 +11,6 @@ on local processes or Dask, outcomes as :class:`fcc_pin.runs.RunOutcome`).
 - :mod:`~fcc_pin.experiments.sweep.aggregate`: :func:`sweep_findings`, what the figure
   draws (:class:`SweepFindings`: the seeds averaged, the unstable points, labels, layout).
 - :mod:`~fcc_pin.experiments.sweep.run`: :func:`run_sweep`, all of it in one call.
-- :mod:`~fcc_pin.experiments.sweep.progress`: the command line's progress bar.
 
 Example::
 
@@ -25,14 +24,12 @@ Example::
 """
 
 from fcc_pin.experiments.sweep.aggregate import SweepFindings, sweep_findings
-from fcc_pin.experiments.sweep.progress import ProgressBar
 from fcc_pin.experiments.sweep.run import SweepRun, run_sweep
 from fcc_pin.experiments.sweep.spec import Point, SweepSpec, build_spec, expand
 from fcc_pin.experiments.sweep.table import check_metric, metric_label, metric_value
 
 __all__ = [
     "Point",
-    "ProgressBar",
     "SweepFindings",
     "SweepRun",
     "SweepSpec",

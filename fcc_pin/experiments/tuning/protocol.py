@@ -84,6 +84,7 @@ from fcc_pin.experiments.tuning.space import (
 from fcc_pin.loop.simulation import PAPER_MBAR
 from fcc_pin.presets import SENSING_PRESETS
 from fcc_pin.runs import RunOutcome, Session
+from fcc_pin.runs.estimate import announce_runs
 
 __all__ = [
     "CHATTER_FACTOR",
@@ -99,6 +100,7 @@ __all__ = [
     "case_references",
     "clip_limit",
     "judge",
+    "priced_configs",
     "run_tuning",
     "tuning_config",
 ]
@@ -111,10 +113,6 @@ CHATTER_FACTOR = 3.0
 
 DEFAULT_BUDGET = 40
 """Parameter sets per (controller, sensing) of ``fcc-pin tune``."""
-
-RUN_SECONDS = 0.6
-"""Wall time of one 10-s tuning run on one worker (s), for the estimate ``tune`` prints
-(measured: 183 runs in 119 s on one worker of a loaded 2-core machine)."""
 
 TUNED_CONTROLLERS: tuple[str, ...] = ("tdc", "ntsm", "fcc", "ivf", "fls")
 """The compared controllers (CTC is the untuned reference)."""
@@ -489,14 +487,15 @@ def run_tuning(
 
     started = time.perf_counter()
     owner = Session(workers, scheduler=scheduler) if session is None else nullcontext(session)
+    stage1 = {
+        (s, c): candidates(c, first, protocol.seed, controller_defaults(c))
+        for s in protocol.sensings for c in protocol.controllers
+    }  # fmt: skip
     with owner as runner:
+        announce_runs("tune", priced_configs(protocol, base, stage1), runner)
         outcomes = runner.run(ref_configs, keep_results=True, progress=tick)
         done[0] += len(ref_configs)
         references = case_references(protocol, base, outcomes)
-        stage1 = {
-            (s, c): candidates(c, first, protocol.seed, controller_defaults(c))
-            for s in protocol.sensings for c in protocol.controllers
-        }  # fmt: skip
         judged = _run_stage(protocol, base, runner, stage1, references, tick, done)
         for i, size in enumerate(rounds):
             local = {
@@ -513,6 +512,36 @@ def run_tuning(
             c: choose(c, sensing, judged[(sensing, c)]) for c in protocol.controllers
         }
     return result
+
+
+def priced_configs(
+    protocol: TuningProtocol,
+    base: RunConfig,
+    stage1: Mapping[tuple[str, str], Sequence[dict[str, float]]] | None = None,
+) -> list[RunConfig]:
+    """The :meth:`TuningProtocol.n_runs` runs of a tuning, for its time estimate.
+
+    The reference runs and the first stage's are known before anything runs; the
+    refining rounds' candidates depend on them, and each is priced as one of the first
+    stage's runs (same cases, the same controller: the same cost).
+
+    Args:
+        protocol: What to tune.
+        base: The shared configuration.
+        stage1: The first stage's parameter sets (``None``: drawn as :func:`run_tuning`
+            draws them).
+    """
+    first = stage_sizes(protocol.budget)[0]
+    if stage1 is None:
+        stage1 = {
+            (s, c): candidates(c, first, protocol.seed, controller_defaults(c))
+            for s in protocol.sensings for c in protocol.controllers
+        }  # fmt: skip
+    known = [tuning_config(base, "ideal", case, REFERENCE, {}) for case in protocol.cases]
+    staged = [tuning_config(base, s, case, c, p)
+              for (s, c), ps in stage1.items() for p in ps for case in protocol.cases]  # fmt: skip
+    later = max(0, protocol.n_runs() - len(known) - len(staged))
+    return known + staged + [staged[i % len(staged)] for i in range(later if staged else 0)]
 
 
 def _run_stage(
