@@ -1,4 +1,4 @@
-"""Command line: ``fcc-pin reproduce | simulate | replay | identify | tune`` and more."""
+"""Command line: ``fcc-pin reproduce | simulate | tune | benchmark`` and more."""
 
 from __future__ import annotations
 
@@ -284,6 +284,41 @@ def _cmd_verdicts(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_benchmark(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from fcc_pin.benchmark import select
+    from fcc_pin.benchmark.command import benchmark
+    from fcc_pin.benchmark.tune import DEFAULT_CACHE
+    from fcc_pin.experiments.sweep import ProgressBar
+    from fcc_pin.runs import check_options
+
+    check_options(workers=args.workers, scheduler=args.scheduler)
+    selection = select(controllers=args.controllers, arms=args.arms, tasks=args.tasks,
+                       friction=args.friction, sensing=args.sensing, seeds=args.seeds,
+                       budget=0 if args.no_tune else args.budget, quick=args.quick)  # fmt: skip
+    n = len(selection.rows()) * len(selection.controllers)
+    if not args.quiet:
+        _progress(f"benchmark: {n} evaluation runs ({len(selection.controllers)} controllers, "
+                  f"budget {selection.budget}) on {args.scheduler or 'local workers'}")  # fmt: skip
+    bar = None if args.quiet else ProgressBar()
+    try:
+        result, sentences, paths = benchmark(
+            selection, args.out, workers=args.workers, scheduler=args.scheduler,
+            cache=None if args.no_cache else (Path(args.cache) if args.cache else DEFAULT_CACHE),
+            progress=bar,
+        )  # fmt: skip
+    finally:
+        if bar is not None:
+            bar.close()
+    for s in result.standings:
+        print(f"{s.controller:>12}  mean rank {s.mean_rank:5.2f}  nerr {s.nerr:.3g}  "
+              f"failures {s.failures}")  # fmt: skip
+    print(*sentences, sep="\n")
+    print(f"wrote {len(paths)} files to {args.out} in {result.timings['wall_s']:.0f} s")
+    return 0
+
+
 def _cmd_check_model(args: argparse.Namespace) -> int:
     from fcc_pin.model.check import check_model
 
@@ -454,6 +489,23 @@ def build_parser() -> argparse.ArgumentParser:
     ver.add_argument("--out", metavar="FILE",
                      help="where to write the verdicts (default: the package's data/verdicts.json)")
     ver.set_defaults(func=_cmd_verdicts)
+
+    bm = sub.add_parser("benchmark", help="every controller on arms, tasks, friction, sensing "
+                        "(issue 21): leaderboard")  # fmt: skip
+    for flag in ("controllers", "arms", "tasks", "friction", "sensing"):
+        bm.add_argument(f"--{flag}", default=None, help=f"{flag}, comma-separated (default: all)")
+    bm.add_argument("--seeds", type=int, default=None, help="seeds (default 3; quick 1)")
+    bm.add_argument("--budget", type=int, default=None,
+                    help="tuning parameter sets per controller and (arm, sensing) (default 8)")
+    bm.add_argument("--no-tune", action="store_true", help="every controller at its defaults")
+    bm.add_argument("--quick", action="store_true", help="2 arms, 3 tasks, 1 seed, short runs")
+    bm.add_argument("--out", default="benchmark-out", metavar="DIR", help="output directory")
+    bm.add_argument("--cache", metavar="DIR", help="tuning cache (default ~/.cache/fcc-pin)")
+    bm.add_argument("--no-cache", action="store_true", help="always tune")
+    bm.add_argument("--workers", type=int, default=None, help="local processes (default: cores)")
+    bm.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on this Dask scheduler")
+    bm.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    bm.set_defaults(func=_cmd_benchmark)
 
     chk = sub.add_parser("check-model", help="closed form (eqs. 38-41) vs Pinocchio; on "
                          "another arm its source and inertial checks")  # fmt: skip

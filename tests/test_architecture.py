@@ -36,6 +36,8 @@ ALLOWED: dict[str, set[str]] = {
     "report": SHARED
     | {"config", "model", "plant", "controllers", "loop", "runs", "experiments", "report"},
     "viz": SHARED | {"config", "model", "loop", "runs", "viz"},
+    "benchmark": SHARED
+    | {"config", "model", "plant", "controllers", "loop", "runs", "experiments", "benchmark"},
     "pipeline": SHARED
     | {"config", "model", "plant", "controllers", "loop", "runs", "experiments", "report", "viz"},
 }

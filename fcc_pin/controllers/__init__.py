@@ -29,6 +29,7 @@ from fcc_pin.controllers.fcc import FCC, FCCConfig
 from fcc_pin.controllers.fls import FLS, FLSConfig
 from fcc_pin.controllers.ivf import IVF, IVFConfig
 from fcc_pin.controllers.ntsm import NTSM, NTSMConfig
+from fcc_pin.controllers.oracle import Oracle, OracleConfig
 from fcc_pin.controllers.tdc import TDC, TDCConfig
 from fcc_pin.errors import ConfigError
 
@@ -44,6 +45,10 @@ CONTROLLERS: dict[str, ControllerSpec] = {
     "ctc": ControllerSpec(
         CTCConfig, CTC, "computed torque on a rigid-body model copy (no friction)", model_based=True
     ),
+    "ctc-oracle": ControllerSpec(
+        OracleConfig, Oracle, "computed torque + exact friction law on copies (benchmark oracle)",
+        model_based=True, friction_based=True,
+    ),
 }
 """The registry: ``controller.name`` → its config class, controller class and description."""
 
@@ -53,6 +58,7 @@ def make_controller(
     n_joints: int,
     period: float,
     model: pin.Model | None = None,
+    friction: object = None,
 ) -> Controller:
     """Instantiate the controller of a parameter object.
 
@@ -64,6 +70,8 @@ def make_controller(
         period: Control period L (s).
         model: Rigid-body model for model-based controllers (``spec.model_based``);
             the controller copies it. Ignored by model-free controllers.
+        friction: A copy of the plant's friction law for controllers with
+            ``spec.friction_based`` (the oracle); ignored by the others.
 
     Raises:
         ConfigError: For non-positive sizes, or when a model-based controller gets no
@@ -81,6 +89,8 @@ def make_controller(
                 f'controller.name = "{config.name}" is model-based and needs the robot\'s '
                 "pinocchio model: make_controller(config, n_joints, period, model=robot.model)"
             )
+        if spec.friction_based:
+            return spec.controller(config, n_joints, period, model=model, friction=friction)
         return spec.controller(config, n_joints, period, model=model)
     return spec.controller(config, n_joints, period)
 
@@ -98,6 +108,8 @@ __all__ = [
     "NTSM",
     "NTSMConfig",
     "OBS_ROWS",
+    "Oracle",
+    "OracleConfig",
     "TDC",
     "TDCConfig",
     "Controller",

@@ -283,3 +283,5 @@ class ControllerSpec:
     controller: type[Controller]
     summary: str
     model_based: bool = False
+    friction_based: bool = False
+    """Also needs a copy of the plant's friction law (``friction=``), as the oracle does."""

@@ -9,6 +9,7 @@ non-finite or runaway state stops the run with :class:`SimulationDivergedError`.
 
 from __future__ import annotations
 
+import copy
 import functools
 import time
 import warnings
@@ -336,7 +337,8 @@ def prepare_run(
     plant.reset(q0, dq0)
     if controller is None:  # model-based baselines get a copy; model-free ones ignore it
         controller = make_controller(resolved.result_config.controller, n, period,
-                                     model=robot.model.copy())  # fmt: skip
+                                     model=robot.model.copy(),
+                                     friction=copy.deepcopy(resolved.friction))  # fmt: skip
     controller.reset()
     controller.enable_log(min(CHUNK, n_steps))
     sensor = Sensor(config.sensing, n, period, n_steps, config.sim.seed)

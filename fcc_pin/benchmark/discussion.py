@@ -1,0 +1,149 @@
+"""What the leaderboard says, as sentences (computed here; the writers only render them).
+
+Besides the ranking, two checks the benchmark owes (issue 21):
+
+- :func:`hold_study`: FCC on the hold task of the paper's arm without friction, ideal
+  sensing (DESIGN §10: quintic (0, 0) → (1, 0.5) rad in 2 s, then hold, 12 s), over a
+  range of η and with bounded adaptation (σ-modification ``leakage``, projection
+  ``theta_max``), to say below which η the chattering disappears and what the variants
+  cost.
+- whether the oracle is first, or within the seed spread of the first, on every
+  ideal-sensing row (:func:`oracle_check`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from fcc_pin.benchmark.rank import Cell
+from fcc_pin.benchmark.suite import BenchmarkResult
+from fcc_pin.benchmark.tasks import task_changes
+from fcc_pin.config import RunConfig
+from fcc_pin.model.robot import load_robot
+from fcc_pin.runs import Session
+
+__all__ = ["HOLD_ETAS", "HoldPoint", "discussion", "hold_study", "oracle_check"]
+
+HOLD_ETAS: tuple[float, ...] = (2000.0, 1000.0, 500.0, 200.0, 100.0, 50.0)
+HOLD_VARIANTS: tuple[tuple[str, dict[str, float]], ...] = (
+    ("leakage 1/s", {"controller__leakage": 1.0}),
+    ("leakage 10/s", {"controller__leakage": 10.0}),
+    ("theta_max 5", {"controller__theta_max": 5.0}),
+)
+CHATTER_FREE = 1.0
+"""mean|Δu| (N·m per sample) below which a hold counts as free of chattering (TDC: ~0.02)."""
+
+
+@dataclass(frozen=True)
+class HoldPoint:
+    """FCC on the hold task at one setting: mean|Δu|, max|u| and RMS over the hold."""
+
+    label: str
+    eta: float
+    mean_du: tuple[float, ...]
+    max_u: tuple[float, ...]
+    rms: float
+
+
+def hold_study(session: Session | None = None) -> list[HoldPoint]:
+    """Run FCC (and TDC) on the paper arm's hold task, no friction, ideal sensing."""
+    robot = load_robot("paper-2dof")
+    base = RunConfig().with_(**task_changes("hold", "paper-2dof", robot), sensing__preset="ideal")
+    keyed: dict[str, tuple[float, RunConfig]] = {
+        "tdc": (math.nan, base.with_(controller__name="tdc")),
+    }
+    for eta in HOLD_ETAS:
+        keyed[f"eta {eta:g}"] = (eta, base.with_(controller__name="fcc", controller__eta=eta))
+    for label, changes in HOLD_VARIANTS:
+        keyed[f"eta 2000, {label}"] = (2000.0, base.with_(controller__name="fcc", **changes))
+    own = session or Session(1)
+    outcomes = own.run([c for _, c in keyed.values()])
+    points = []
+    for (label, (eta, _)), o in zip(keyed.items(), outcomes, strict=True):
+        if o.metrics is None:
+            points.append(HoldPoint(label, eta, (math.nan,), (math.nan,), math.nan))
+            continue
+        m = o.metrics
+        points.append(HoldPoint(label, eta, tuple(m.mean_du), tuple(m.max_u),
+                                float(sum(m.RMS) / len(m.RMS))))  # fmt: skip
+    return points
+
+
+def oracle_check(cells: Sequence[Cell], oracle: str = "ctc-oracle") -> tuple[int, int, list[str]]:
+    """(rows where the oracle is first or within the first's seed spread, ideal rows, misses)."""
+    rows: dict[tuple[str, str, str, str], list[Cell]] = {}
+    for c in cells:
+        if c.sensing == "ideal":
+            rows.setdefault(c.row, []).append(c)
+    good, misses = 0, []
+    for row, members in rows.items():
+        mine = next((c for c in members if c.controller == oracle), None)
+        if mine is None:
+            continue
+        finished = [c for c in members if math.isfinite(c.nerr)]
+        if not finished or not math.isfinite(mine.nerr):
+            misses.append(f"{'/'.join(row)} (oracle failed)")
+            continue
+        best = min(finished, key=lambda c: c.nerr)
+        if mine.nerr <= best.nerr + best.spread + mine.spread:
+            good += 1
+        else:
+            misses.append(f"{'/'.join(row)}: {best.controller} {best.nerr:.3g} < oracle "
+                          f"{mine.nerr:.3g}")  # fmt: skip
+    total = sum(1 for m in rows.values() if any(c.controller == oracle for c in m))
+    return good, total, misses
+
+
+def discussion(result: BenchmarkResult, hold: Sequence[HoldPoint] = ()) -> list[str]:
+    """The discussion's sentences."""
+    out = []
+    st = result.standings
+    if st:
+        top = st[0]
+        out.append(f"Best mean rank: {top.controller} ({top.mean_rank:.2f} over {top.rows} "
+                   f"rows, first in {top.firsts}).")  # fmt: skip
+    model_free = [s for s in st if s.controller not in ("ctc", "ctc-oracle")]
+    if model_free:
+        s = model_free[0]
+        out.append(f"Best model-free controller: {s.controller} (mean rank {s.mean_rank:.2f}, "
+                   f"beats TDC in {100 * s.win_rate:.0f}% of rows, normalised error "
+                   f"{s.nerr:.3g}).")  # fmt: skip
+    good, total, misses = oracle_check(result.cells)
+    if total:
+        tail = (": " + "; ".join(misses[:6]) + (" …" if len(misses) > 6 else "")) if misses else "."
+        out.append(f"The oracle is first or within the seed spread of the first in {good} of "
+                   f"{total} ideal-sensing rows{tail}")
+    real = [c for c in result.cells if c.controller == "ctc-oracle"]
+    ideal = {c.row[:3]: c.nerr for c in real if c.sensing == "ideal"}
+    ratios = [
+        c.nerr / ideal[c.row[:3]] for c in real
+        if c.sensing == "realistic" and ideal.get(c.row[:3], 0) > 0 and math.isfinite(c.nerr)
+    ]  # fmt: skip
+    if ratios:
+        out.append(f"Realistic sensing multiplies even the oracle's error by "
+                   f"{math.exp(sum(map(math.log, ratios)) / len(ratios)):.3g} (geometric mean "
+                   f"over {len(ratios)} rows).")  # fmt: skip
+    failures = [s for s in st if s.failures]
+    if failures:
+        out.append("Failed runs (diverged or error, kept as results): " + ", ".join(
+            f"{s.controller} {s.failures}" for s in failures) + ".")  # fmt: skip
+    if hold:
+        paper = [p for p in hold if p.label.startswith("eta ") and "," not in p.label]
+        free = [p for p in paper if max(p.mean_du) < CHATTER_FREE]
+        first = paper[0] if paper else None
+        if first is not None:
+            out.append(
+                f"Hold task (paper arm, no friction, ideal): FCC at η = {first.eta:g} chatters, "
+                f"mean|Δu| {' / '.join(f'{x:.3g}' for x in first.mean_du)} N·m per sample, max|u| "
+                f"{' / '.join(f'{x:.3g}' for x in first.max_u)} N·m; by η: " + ", ".join(
+                    f"{p.eta:g} → {max(p.mean_du):.3g}" for p in paper) + ".")  # fmt: skip
+        if free:
+            out.append(f"The chattering (mean|Δu| < {CHATTER_FREE:g} N·m per sample) is gone "
+                       f"for η ≤ {max(p.eta for p in free):g}.")  # fmt: skip
+        for p in hold:
+            if "," in p.label:
+                out.append(f"FCC {p.label}: mean|Δu| {max(p.mean_du):.3g} N·m per sample, "
+                           f"hold RMS {p.rms:.3g} rad.")  # fmt: skip
+    return out

@@ -1,0 +1,139 @@
+"""Run the benchmark: tune every row per (arm, sensing), evaluate, score and rank.
+
+Everything runs on one run-layer :class:`~fcc_pin.runs.Session` (in this process, local
+workers or a Dask cluster), so the tables are bit-identical wherever they ran: the
+tuning in one call, the evaluation in one call, every failure a recorded outcome.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from fcc_pin.benchmark.axes import ARMS, Selection, friction_changes
+from fcc_pin.benchmark.rank import Cell, Standing, cells, rank_cells, standings
+from fcc_pin.benchmark.score import Score, score_run
+from fcc_pin.benchmark.tasks import task_changes
+from fcc_pin.benchmark.tune import DEFAULT_CACHE, row_changes, tune_suite
+from fcc_pin.config import RunConfig
+from fcc_pin.errors import FccPinWarning
+from fcc_pin.model.robot import load_robot
+from fcc_pin.runs import RunOutcome, Session
+
+__all__ = ["BenchmarkResult", "evaluation_configs", "run_benchmark"]
+
+ProgressFn = Callable[[int, int], None]
+
+
+@dataclass
+class BenchmarkResult:
+    """Everything a benchmark produced.
+
+    Attributes:
+        selection: What ran.
+        params: ``params[(arm, sensing)][controller]``: the parameters evaluated.
+        tuning: The tuning record per ``"arm/sensing"``.
+        labels: Per evaluation run: controller, arm, task, friction, sensing, seed.
+        outcomes: Per evaluation run, its outcome (resolved config inside).
+        scores: Per evaluation run, its :class:`~fcc_pin.benchmark.score.Score`.
+        cells: Ranked cells (controller × row over seeds).
+        standings: The leaderboard, best mean rank first.
+        timings: Seconds of ``tuning``, ``evaluation``, ``scoring`` and run counts.
+    """
+
+    selection: Selection
+    params: dict[tuple[str, str], dict[str, dict[str, float]]]
+    tuning: dict[str, Any]
+    labels: list[dict[str, Any]]
+    outcomes: list[RunOutcome]
+    scores: list[Score]
+    cells: list[Cell]
+    standings: list[Standing]
+    timings: dict[str, float] = field(default_factory=dict)
+
+
+def evaluation_configs(
+    selection: Selection, params: dict[tuple[str, str], dict[str, dict[str, float]]]
+) -> tuple[list[dict[str, Any]], list[RunConfig]]:
+    """The labels and typed configs of every evaluation run of ``selection``."""
+    base = RunConfig()
+    robots = {a: load_robot(a) for a in selection.arms}
+    labels, configs = [], []
+    for arm, task, friction, sensing, seed in selection.rows():
+        task_cfg = task_changes(task, arm, robots[arm], selection.quick)
+        for controller in selection.controllers:
+            labels.append({"controller": controller, "arm": arm, "task": task,
+                           "friction": friction, "sensing": sensing, "seed": seed})  # fmt: skip
+            configs.append(base.with_(
+                **ARMS[arm], **task_cfg, **friction_changes(friction), sensing__preset=sensing,
+                sim__seed=seed, **row_changes(controller, params[(arm, sensing)][controller]),
+            ))  # fmt: skip
+    return labels, configs
+
+
+def run_benchmark(
+    selection: Selection,
+    *,
+    session: Session | None = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    cache: Path | None = DEFAULT_CACHE,
+    progress: ProgressFn | None = None,
+) -> BenchmarkResult:
+    """Tune, evaluate, score and rank ``selection``.
+
+    Args:
+        selection: The axes (:func:`fcc_pin.benchmark.select`).
+        session: A session to run on (else one is made from ``workers``/``scheduler``).
+        workers: Local workers of the own session (``None``: every core).
+        scheduler: ``tcp://host:port`` of a Dask scheduler for the own session.
+        cache: Directory of cached tunings (``None``: always tune).
+        progress: ``progress(done, total)`` over tuning and evaluation runs together.
+
+    Returns:
+        The :class:`BenchmarkResult`.
+    """
+    if session is None:
+        with Session(workers, scheduler=scheduler) as own:
+            return run_benchmark(selection, session=own, cache=cache, progress=progress)
+    arms = {a: ARMS[a] for a in selection.arms}
+    n_eval = len(selection.rows()) * len(selection.controllers)
+    tune_total = [0]
+
+    def tune_progress(done: int, total: int) -> None:
+        tune_total[0] = total
+        if progress is not None:
+            progress(done, total + n_eval)
+
+    started = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FccPinWarning)  # reference fits are expected
+        params, tuning = tune_suite(arms, selection.sensing, selection.controllers,
+                                    selection.budget, session, quick=selection.quick,
+                                    cache=cache, progress=tune_progress)  # fmt: skip
+        tuned_at = time.perf_counter()
+        labels, configs = evaluation_configs(selection, params)
+
+        def eval_progress(done: int, total: int) -> None:
+            if progress is not None:
+                progress(tune_total[0] + done, tune_total[0] + total)
+
+        outcomes = session.run(configs, progress=eval_progress)
+        evaluated = time.perf_counter()
+        robots = {a: load_robot(a) for a in selection.arms}
+        ideal_cache: dict[str, Any] = {}
+        scores = [score_run(o, lab, robots[lab["arm"]], ideal_cache)
+                  for o, lab in zip(outcomes, labels, strict=True)]  # fmt: skip
+    ranked = rank_cells(cells(scores))
+    done = time.perf_counter()
+    timings = {
+        "tuning_s": tuned_at - started, "evaluation_s": evaluated - tuned_at,
+        "scoring_s": done - evaluated, "tuning_runs": float(tune_total[0]),
+        "evaluation_runs": float(len(configs)),
+    }  # fmt: skip
+    return BenchmarkResult(selection, params, tuning, labels, outcomes, scores, ranked,
+                           standings(ranked), timings)  # fmt: skip
