@@ -66,10 +66,11 @@ ORACLE = "ctc-oracle"
 QUICK: dict[str, tuple[str, ...]] = {
     "arms": ("paper-2dof", "ur5"),
     "tasks": ("sine", "hold", "reversal"),
-    "friction": ("none", "vc-high"),
+    "friction": ("vc-high",),
     "sensing": SENSINGS,
 }
-"""The ``--quick`` suite (one seed, shorter runs: see :mod:`~fcc_pin.benchmark.tasks`)."""
+"""The ``--quick`` suite: one friction law, one seed, half-length runs (see
+:mod:`~fcc_pin.benchmark.tasks`), budget 3 and one tuning case (≤ 5 min on 2 cores)."""
 
 
 def controller_names() -> tuple[str, ...]:
@@ -166,7 +167,7 @@ def select(
     if seeds is None:
         seeds = 1 if quick else 3
     if budget is None:
-        budget = 4 if quick else 8
+        budget = 3 if quick else 8
     if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
         raise ConfigError(f"--seeds {seeds!r}: expected an integer >= 1")
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < 0:

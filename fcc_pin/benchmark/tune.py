@@ -9,7 +9,7 @@ divergence, mean|Δu| ≤ 2 × TDC-at-defaults and no more clipping than it, per
 case) and the same choice (:func:`~fcc_pin.experiments.tuning.protocol.choose`).
 What changes per arm are the tuning cases, which are never evaluation cases:
 0.8·sin(0.8πt) rad (fitted to the arm), friction ``none`` and ``vc-low``, seed 101
-(the evaluation uses seeds 0, 1, …), 8 s (4 s with ``quick``).
+(the evaluation uses seeds 0, 1, …), 8 s (``quick``: 4 s and ``vc-low`` only).
 
 Search spaces: :data:`~fcc_pin.experiments.tuning.space.SEARCH_SPACES` for our
 controllers, :data:`EXTRA_SPACES` for CTC and the oracle (their k1, k2 over TDC's
@@ -48,6 +48,7 @@ DEFAULT_CACHE = Path.home() / ".cache" / "fcc-pin" / "benchmark"
 """Where tuned parameters are cached (``--cache`` changes it)."""
 
 TUNING_FRICTION: tuple[str, ...] = ("none", "vc-low")
+"""The tuning cases' friction laws (``quick``: ``vc-low`` only)."""
 TUNING_SEED = 101
 EXTRA_SPACES: dict[str, tuple[ParameterRange, ...]] = {
     "ctc": SEARCH_SPACES["tdc"],
@@ -126,7 +127,7 @@ def tuning_cases(quick: bool) -> list[dict[str, Any]]:
     return [{"trajectory__kind": "sine", "trajectory__amplitude": 0.8,
              "trajectory__frequency": 0.4, "metrics__window_periods": duration / 2.5 - 1.0,
              "sim__duration": duration, "sim__seed": TUNING_SEED, **friction_changes(f)}
-            for f in TUNING_FRICTION]  # fmt: skip
+            for f in (TUNING_FRICTION[1:] if quick else TUNING_FRICTION)]  # fmt: skip
 
 
 def cache_key(arm_changes: Mapping[str, Any], sensing: str, rows: Sequence[str],

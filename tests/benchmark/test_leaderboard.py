@@ -1,0 +1,46 @@
+"""The leaderboard files from a synthetic result: csv, jsonl, md, html, figures."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+from fcc_pin.benchmark.discussion import HoldPoint, discussion, oracle_check
+from fcc_pin.benchmark.leaderboard import FIGURES, task_matrix, write_leaderboard
+
+
+def test_files_and_their_numbers(synthetic, tmp_path):
+    paths = write_leaderboard(synthetic, tmp_path, ["a sentence"])
+    names = {p.name for p in paths}
+    assert {"leaderboard.csv", "results.jsonl", "leaderboard.md", "leaderboard.html",
+            *FIGURES} <= names  # fmt: skip
+    rows = list(csv.DictReader(open(tmp_path / "leaderboard.csv", encoding="utf-8")))
+    assert [r["controller"] for r in rows] == ["ctc-oracle", "fcc", "tdc"]
+    assert float(rows[0]["mean_rank"]) == 1.0 and int(rows[1]["failures"]) == 2
+    lines = (tmp_path / "results.jsonl").read_text(encoding="utf-8").splitlines()
+    assert len(lines) == len(synthetic.labels)
+    diverged = [json.loads(x) for x in lines if json.loads(x)["status"] == "diverged"]
+    assert len(diverged) == 2 and diverged[0]["score"]["nerr"] is None
+    md = (tmp_path / "leaderboard.md").read_text(encoding="utf-8")
+    assert "| ctc-oracle | 1 |" in md and "a sentence" in md
+    for f in FIGURES:
+        assert (tmp_path / f).stat().st_size > 5000
+
+
+def test_task_matrix_is_the_geometric_mean(synthetic):
+    controllers, tasks, m = task_matrix(synthetic.cells)
+    i, j = controllers.index("tdc"), tasks.index("sine")
+    # 2 sensings, each cell the mean over seeds 0, 1: 4e-3 · 1.05
+    assert math.isclose(m[i, j], 4e-3 * 1.05, rel_tol=1e-12)
+
+
+def test_oracle_check_and_discussion(synthetic):
+    good, total, misses = oracle_check(synthetic.cells)
+    assert (good, total, misses) == (2, 2, [])
+    hold = [HoldPoint("eta 2000", 2000.0, (63.0, 33.0), (565.0, 284.0), 1e-3),
+            HoldPoint("eta 100", 100.0, (0.2, 0.1), (50.0, 20.0), 1e-3),
+            HoldPoint("eta 2000, leakage 1/s", 2000.0, (0.5, 0.4), (60.0, 30.0), 2e-3)]
+    text = " ".join(discussion(synthetic, hold))
+    assert "Best mean rank: ctc-oracle" in text and "2 of 2 ideal-sensing rows" in text
+    assert "gone for η ≤ 100" in text and "fcc 2" in text and "leakage 1/s" in text
