@@ -27,8 +27,10 @@ def synthetic() -> BenchmarkResult:
                    "sensing": sensing, "seed": seed}  # fmt: skip
             failed = c == "fcc" and task == "hold" and sensing == "realistic"
             labels.append(lab)
-            outcomes.append(RunOutcome(None, status="diverged", message="diverged at t = 1 s")
-                            if failed else RunOutcome(None, status="error", error="synthetic"))  # fmt: skip
+            outcomes.append(
+                RunOutcome(None, status="diverged", message="diverged at t = 1 s")
+                if failed else RunOutcome(None, status="error", error="synthetic")
+            )  # fmt: skip
             scores.append(Score(**lab, status="diverged" if failed else "ok",
                                 nerr=math.nan if failed else NERR[c] * (1 + seed / 10),
                                 chatter=30.0 if c == "fcc" else 0.1,

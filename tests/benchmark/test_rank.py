@@ -28,8 +28,8 @@ def test_a_failed_seed_fails_the_cell_and_is_counted():
 
 
 def test_ranks_ties_and_failures_last():
-    ranked = rank_cells(cells([s("a", 1.0), s("b", 1.0), s("c", 0.5),
-                               s("d", 0, status="error"), s("e", 0, status="diverged")]))  # fmt: skip
+    ranked = rank_cells(cells([s("a", 1.0), s("b", 1.0), s("c", 0.5), s("d", 0, status="error"),
+                               s("e", 0, status="diverged")]))  # fmt: skip
     r = {c.controller: c.rank for c in ranked}
     assert r == {"c": 1.0, "a": 2.5, "b": 2.5, "d": 4.5, "e": 4.5}
 

@@ -42,8 +42,9 @@ def test_ideal_variation_of_a_slow_sine_matches_its_derivative(arm):
     var = ideal_torque_variation(config, arm, (0.0, 4.0))
     L = config.sim.period
     t = np.arange(0.0, 4.0, 1e-4)
-    from fcc_pin.loop.trajectory import make_trajectory
     import pinocchio as pin
+
+    from fcc_pin.loop.trajectory import make_trajectory
 
     q, dq, ddq = make_trajectory(config.trajectory, 2).evaluate(t)
     data = arm.model.createData()
