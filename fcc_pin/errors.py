@@ -47,3 +47,10 @@ class FccPinWarning(UserWarning):
 
 class LogError(FccPinError, ValueError):
     """A measured log (CSV) cannot be used: a missing column, a bad value or too few rows."""
+
+
+class PluginError(FccPinError, RuntimeError):
+    """A controller plugin cannot be loaded, or misbehaved in a run (raised, a wrong shape, NaN).
+
+    Its message is one line naming the plugin, its entry point and what went wrong.
+    """

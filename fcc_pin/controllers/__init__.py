@@ -11,6 +11,10 @@ time::
 :func:`make_controller` here takes a config object. Model-based
 controllers (``spec.model_based``, e.g. ``ctc``) also need the robot's rigid-body model,
 passed as ``model=``.
+
+Controllers of other packages join the registry through entry points in group
+``fcc_pin.controllers`` (:mod:`fcc_pin.controllers.plugins`, docs/plugins.md):
+:func:`registered` lists every controller, plugins included.
 """
 
 from __future__ import annotations
@@ -29,13 +33,15 @@ from fcc_pin.controllers.fcc import FCC, FCCConfig
 from fcc_pin.controllers.fls import FLS, FLSConfig
 from fcc_pin.controllers.ivf import IVF, IVFConfig
 from fcc_pin.controllers.ntsm import NTSM, NTSMConfig
+from fcc_pin.controllers.plugins import GROUP, ControllerRegistry
+from fcc_pin.controllers.python_law import PythonController
 from fcc_pin.controllers.tdc import TDC, TDCConfig
 from fcc_pin.errors import ConfigError
 
 if TYPE_CHECKING:
     import pinocchio as pin
 
-CONTROLLERS: dict[str, ControllerSpec] = {
+_BUILTINS: dict[str, ControllerSpec] = {
     "tdc": ControllerSpec(TDCConfig, TDC, "time-delay control, eq. 11"),
     "fcc": ControllerSpec(FCCConfig, FCC, "TDE + adaptive fuzzy logic system, eqs. 16-26"),
     "ntsm": ControllerSpec(NTSMConfig, NTSM, "TDE + nonsingular terminal sliding mode (Jin 2009)"),
@@ -45,7 +51,37 @@ CONTROLLERS: dict[str, ControllerSpec] = {
         CTCConfig, CTC, "computed torque on a rigid-body model copy (no friction)", model_based=True
     ),
 }
-"""The registry: ``controller.name`` → its config class, controller class and description."""
+
+CONTROLLERS: ControllerRegistry = ControllerRegistry(_BUILTINS)
+"""The registry: ``controller.name`` → its config class, controller class and description.
+
+A read-only mapping: the built-ins above, then the plugins of entry point group
+``fcc_pin.controllers`` (loaded on the first look-up of another name or listing)."""
+
+
+def registered() -> dict[str, ControllerSpec]:
+    """Every registered controller, plugins included: name → spec, built-ins first.
+
+    Plugins are discovered on the first call in a process (and in each worker process
+    on its first use). A plugin that failed to load is listed too: its runs fail with
+    its message (:func:`plugin_errors`). Read it at call time, not at import time.
+    """
+    return dict(CONTROLLERS)
+
+
+def plugin_errors() -> dict[str, str]:
+    """Plugin name → one-line reason it was refused (a name collision) or cannot run."""
+    return CONTROLLERS.errors
+
+
+def reload_plugins() -> dict[str, ControllerSpec]:
+    """Read the entry points again (after installing a plugin in a running process).
+
+    Returns:
+        The plugins now registered (name → spec).
+    """
+    CONTROLLERS.load(reload=True)
+    return CONTROLLERS.plugins
 
 
 def make_controller(
@@ -102,6 +138,12 @@ __all__ = [
     "TDCConfig",
     "Controller",
     "ControllerConfig",
+    "ControllerRegistry",
     "ControllerSpec",
+    "GROUP",
+    "PythonController",
     "make_controller",
+    "plugin_errors",
+    "registered",
+    "reload_plugins",
 ]

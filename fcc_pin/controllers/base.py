@@ -277,9 +277,23 @@ class Controller(abc.ABC):
 
 @dataclass(frozen=True)
 class ControllerSpec:
-    """Registry entry: a controller's config type, implementation and summary."""
+    """Registry entry: a controller's config type, implementation and summary.
+
+    Attributes:
+        config: The typed parameter set (``controller.*`` keys).
+        controller: The controller class, built as ``controller(config, n, period)``
+            (plus ``model=`` when ``model_based``).
+        summary: One line for tables and ``--help``.
+        model_based: It needs the robot's rigid-body model.
+        tuning: Declared search ranges of its own parameters, ``(key, scale, lo, hi)``
+            with scale ``"log"`` or ``"linear"`` (plugins; the built-ins' ranges are in
+            :mod:`fcc_pin.experiments.tuning.space`).
+        origin: ``""`` for a built-in; for a plugin its entry point ``module:Class``.
+    """
 
     config: type[ControllerConfig]
     controller: type[Controller]
     summary: str
     model_based: bool = False
+    tuning: tuple[tuple[str, str, float, float], ...] = ()
+    origin: str = ""

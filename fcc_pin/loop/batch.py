@@ -168,7 +168,13 @@ def _run_group(runs: Sequence[PreparedRun], kind: str, threads: int) -> list[Out
                 law(obs, *stacked_args, j, log, command, active)
             else:
                 for b in np.flatnonzero(active):
-                    controllers[b].compute(j, obs[b], command[b])
+                    try:
+                        controllers[b].compute(j, obs[b], command[b])
+                    except FccPinError as exc:  # a plugin's failure stops its run only
+                        outcomes[b] = exc
+                        active[b] = 0
+                        plant.stop(int(b))
+                        command[b] = 0.0
             bk.apply_torque_batch(j, command, limit, obs, applied, u_cmd_log, u_log, saturated,
                                   active)  # fmt: skip
             plant.advance(applied, active)

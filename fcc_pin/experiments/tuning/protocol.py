@@ -36,7 +36,7 @@ from fcc_pin.controllers import CONTROLLERS
 from fcc_pin.errors import ConfigError
 from fcc_pin.experiments.paper import default_base_config
 from fcc_pin.experiments.tuning.cases import EVALUATION_CASES, TUNING_CASES, Case, check_cases
-from fcc_pin.experiments.tuning.space import SEARCH_SPACES, candidates, check_budget
+from fcc_pin.experiments.tuning.space import SEARCH_SPACES, candidates, check_budget, search_space
 from fcc_pin.presets import SENSING_PRESETS
 from fcc_pin.runs import RunOutcome, Session
 
@@ -174,7 +174,7 @@ def config_hash(protocol: TuningProtocol, base: RunConfig) -> str:
 def controller_defaults(controller: str) -> dict[str, float]:
     """The default value of every searched parameter of ``controller``."""
     config = CONTROLLERS[controller].config()
-    return {r.key: float(getattr(config, r.key)) for r in SEARCH_SPACES[controller]}
+    return {r.key: float(getattr(config, r.key)) for r in search_space(controller)}
 
 
 def tuning_config(

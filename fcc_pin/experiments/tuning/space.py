@@ -12,6 +12,10 @@ is never worse than its defaults on the tuning cases. A Latin hypercube rather t
 grid: the controllers have 1 (IVF) to 5 (NTSM) parameters, and an equal budget on a
 grid would mean 20 values of Γ but fewer than 2 per NTSM parameter; the hypercube puts
 one sample in each of ``budget − 1`` strata of every parameter, whatever the dimension.
+
+A controller plugin declares its ranges itself (class attribute ``tuning``, see
+docs/plugins.md); :func:`search_space` returns them, so a plugin is tuned by the same
+protocol and budget as the built-ins.
 """
 
 from __future__ import annotations
@@ -21,10 +25,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fcc_pin.controllers import CONTROLLERS
 from fcc_pin.errors import ConfigError
 from fcc_pin.experiments.sweep.sampling import SampleRange, draw_columns
 
-__all__ = ["SEARCH_SPACES", "ParameterRange", "candidates", "check_budget"]
+__all__ = ["SEARCH_SPACES", "ParameterRange", "candidates", "check_budget", "search_space",
+           "tunable"]
 
 
 @dataclass(frozen=True)
@@ -73,6 +79,32 @@ SEARCH_SPACES: dict[str, tuple[ParameterRange, ...]] = {
 controller's defaults)."""
 
 
+def search_space(controller: str) -> tuple[ParameterRange, ...]:
+    """The ranges ``controller`` is searched over: a built-in's, or a plugin's declared ones.
+
+    Returns:
+        The ranges; empty for a controller that declares none (it runs with defaults).
+
+    Raises:
+        ConfigError: For a name that is not a registered controller.
+    """
+    if controller in SEARCH_SPACES:
+        return SEARCH_SPACES[controller]
+    if controller not in CONTROLLERS:
+        raise ConfigError(
+            f"tuning controller {controller!r}: expected one of {', '.join(CONTROLLERS)}"
+        )
+    return tuple(
+        ParameterRange(key, lo, hi, log=scale == "log")
+        for key, scale, lo, hi in CONTROLLERS[controller].tuning
+    )
+
+
+def tunable() -> tuple[str, ...]:
+    """Every registered controller with a search space (built-ins, then plugins)."""
+    return tuple(name for name in CONTROLLERS if search_space(name))
+
+
 def check_budget(budget: object) -> int:
     """The budget as an int ≥ 1.
 
@@ -93,7 +125,7 @@ def candidates(
     """The ``budget`` parameter sets of one controller: its defaults, then LHS draws.
 
     Args:
-        controller: A key of :data:`SEARCH_SPACES`.
+        controller: A key of :data:`SEARCH_SPACES` or a plugin declaring ``tuning``.
         budget: Parameter sets (≥ 1).
         seed: Seed of the Latin hypercube (the same seed gives the same sets).
         defaults: The controller's default value of every searched key.
@@ -105,11 +137,12 @@ def candidates(
         ConfigError: For an unknown controller or a bad budget.
     """
     budget = check_budget(budget)
-    if controller not in SEARCH_SPACES:
+    space = search_space(controller)
+    if not space:
         raise ConfigError(
-            f"tuning controller {controller!r}: expected one of {', '.join(SEARCH_SPACES)}"
+            f"tuning controller {controller!r}: it declares no parameter ranges; expected one "
+            f"of {', '.join(tunable())}"
         )
-    space = SEARCH_SPACES[controller]
     first = {r.key: float(defaults[r.key]) for r in space}
     if budget == 1:
         return [first]
