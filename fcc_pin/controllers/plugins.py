@@ -40,7 +40,7 @@ from fcc_pin.controllers.base import Controller, ControllerConfig, ControllerSpe
 from fcc_pin.controllers.python_law import PLUGIN_MODULE, one_line, parse_tuning, python_spec
 from fcc_pin.errors import FccPinWarning, PluginError
 
-__all__ = ["GROUP", "ControllerRegistry", "discover"]
+__all__ = ["GROUP", "ControllerRegistry", "UnusablePlugin", "discover"]
 
 GROUP = "fcc_pin.controllers"
 """The entry point group controller plugins register in."""
@@ -81,10 +81,22 @@ def _broken_spec(name: str, origin: str, message: str) -> ControllerSpec:
     )
     config.__module__ = PLUGIN_MODULE
 
-    def refuse(*_args: Any, **_kwargs: Any) -> Controller:
-        raise PluginError(message)
+    controller = type(f"_controller_{name}", (UnusablePlugin,),
+                      {"name": name, "message": message, "__module__": PLUGIN_MODULE})  # fmt: skip
+    return ControllerSpec(config, controller, f"unusable plugin: {message}", origin=origin)
 
-    return ControllerSpec(config, refuse, f"unusable plugin: {message}", origin=origin)  # type: ignore[arg-type]
+
+class UnusablePlugin(Controller):
+    """Stands for a plugin that did not load: building it raises its one-line message."""
+
+    message: str = ""
+
+    def __init__(self, *_args: Any, **_kwargs: Any) -> None:  # noqa: D107
+        raise PluginError(self.message)
+
+    def compute(self, row: int, obs: Any, out: Any) -> None:  # pragma: no cover - never built
+        """Never called: the controller cannot be built."""
+        raise PluginError(self.message)
 
 
 def _spec(name: str, origin: str, obj: object) -> ControllerSpec:

@@ -202,16 +202,16 @@ class PythonController(Controller):
                 finite numbers.
         """
         k = self._sample
+        seen = obs.copy()  # one fresh copy per sample: the law may keep its rows
         try:
-            u = self._law_step(obs[Q].copy(), obs[DQ].copy(), obs[Q_D].copy(), obs[DQ_D].copy(),
-                               obs[DDQ_D].copy())  # fmt: skip
+            u = self._law_step(seen[Q], seen[DQ], seen[Q_D], seen[DQ_D], seen[DDQ_D])
             u = np.asarray(u, dtype=float)
         except Exception as exc:  # noqa: BLE001
             raise self._error(f"step raised {one_line(exc)} at sample {k}") from exc
         if u.shape != (self.n_joints,):
             raise self._error(f"step returned shape {u.shape} at sample {k}; expected "
                               f"({self.n_joints},), one torque per joint (N·m)")  # fmt: skip
-        if not np.isfinite(u).all():
+        if not math.isfinite(u.sum()) and not np.isfinite(u).all():
             raise self._error(f"step returned a non-finite torque {u.tolist()} at sample {k} "
                               f"(t = {k * self.period:.6g} s)")  # fmt: skip
         out[:] = u
