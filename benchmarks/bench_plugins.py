@@ -31,7 +31,7 @@ from fcc_pin import RunConfig, simulate
 from fcc_pin.controllers import OBS_ROWS, make_controller, reload_plugins
 from fcc_pin.loop.batch import simulate_batch
 
-SOURCE = textwrap.dedent('''
+SOURCE = textwrap.dedent("""
     from dataclasses import dataclass
     from typing import Literal
 
@@ -77,7 +77,7 @@ SOURCE = textwrap.dedent('''
 
         def step(self, q, dq, q_des, dq_des, ddq_des):
             return self.kp * (q_des - q) + self.kd * (dq_des - dq)
-''')
+""")
 
 
 def install(root: Path) -> None:

@@ -1,8 +1,10 @@
 """The benchmark's axes, the default and ``--quick`` suites, and narrowing them by name.
 
-Axes: controllers (every registered one at call time, plus ``fcc-leak``, FCC with
-σ-modification, listed as its own row), arms, friction laws, tasks, sensing presets
-and seeds. An unknown name on any axis is refused with the list of known ones.
+Axes: controllers (every registered one at call time, plugins and the ``ctc-oracle``
+included, plus ``fcc-paper``, FCC at the paper's parameters untuned; the variant
+``fcc-leak``, FCC with σ-modification, on request), arms, friction
+laws, tasks, sensing presets and seeds. An unknown name on any axis is refused with the
+list of known ones.
 
 Friction laws are scaled by each joint's effort (``plant.friction.scale = "effort"``):
 ``fc`` is a fraction of the joint's effort limit and ``fv`` the same fraction of
@@ -22,6 +24,7 @@ __all__ = [
     "FRICTIONS",
     "QUICK",
     "SENSINGS",
+    "DEFAULT_VARIANTS",
     "VARIANTS",
     "Selection",
     "controller_names",
@@ -57,10 +60,20 @@ SENSINGS: tuple[str, ...] = ("ideal", "realistic")
 """The sensing presets (:data:`fcc_pin.presets.SENSING_PRESETS`)."""
 
 VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
+    "fcc-paper": ("fcc", {"eta": 2000.0, "s_max": 0.2}),
     "fcc-leak": ("fcc", {"leakage": 1.0}),
 }
-"""Extra rows: name → (registered controller, fixed keys). ``fcc-leak`` is FCC with
-σ-modification σ = 1 /s, the bounded-adaptation variant of the hold-chattering finding."""
+"""Extra rows: name → (registered controller, fixed keys); a fixed key is not tuned.
+
+``fcc-paper`` is FCC at the paper's η = 2000 1/s² and s_max = 0.2 rad/s, untuned (its
+chattering on the hold task is the issue's finding; the tuned ``fcc`` row may pick a
+smaller η). ``fcc-leak`` (on request only: ``--controllers fcc-leak,…``) is FCC with
+σ-modification σ = 1 /s: the hold study (:mod:`~fcc_pin.benchmark.discussion`) measured
+that no leakage or projection bound removes the hold chattering at small cost (σ = 1 /s
+makes it worse), while a smaller η does."""
+
+DEFAULT_VARIANTS: tuple[str, ...] = ("fcc-paper",)
+"""The variants in the default (and quick) suite."""
 
 ORACLE = "ctc-oracle"
 QUICK: dict[str, tuple[str, ...]] = {
@@ -73,11 +86,16 @@ QUICK: dict[str, tuple[str, ...]] = {
 :mod:`~fcc_pin.benchmark.tasks`), budget 3 and one tuning case (≤ 5 min on 2 cores)."""
 
 
-def controller_names() -> tuple[str, ...]:
-    """Every benchmarked controller: the registry now (plugins included) plus variants."""
+def controller_names(variants: bool = True) -> tuple[str, ...]:
+    """Benchmarkable rows: the registry now (plugins included), then variants.
+
+    Args:
+        variants: Every variant of :data:`VARIANTS` (the known names), else only
+            :data:`DEFAULT_VARIANTS` (the default suite).
+    """
     from fcc_pin.controllers import CONTROLLERS
 
-    return (*CONTROLLERS, *VARIANTS)
+    return (*CONTROLLERS, *(VARIANTS if variants else DEFAULT_VARIANTS))
 
 
 def friction_changes(name: str) -> dict[str, Any]:
@@ -173,7 +191,7 @@ def select(
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < 0:
         raise ConfigError(f"--budget {budget!r}: expected an integer >= 0 (0 = defaults)")
     return Selection(
-        controllers=_names("--controllers", controllers, every, every),
+        controllers=_names("--controllers", controllers, every, controller_names(False)),
         arms=_names("--arms", arms, tuple(ARMS), base["arms"]),
         tasks=_names("--tasks", tasks, tuple(TASKS), base["tasks"]),
         friction=_names("--friction", friction, tuple(FRICTIONS), base["friction"]),

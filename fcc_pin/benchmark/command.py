@@ -11,6 +11,7 @@ from fcc_pin.benchmark.discussion import discussion, hold_study
 from fcc_pin.benchmark.leaderboard import write_leaderboard
 from fcc_pin.benchmark.suite import BenchmarkResult, ProgressFn, run_benchmark
 from fcc_pin.benchmark.tune import DEFAULT_CACHE
+from fcc_pin.experiments.stability.simulated import quiet_runs
 from fcc_pin.runs import Session
 
 __all__ = ["benchmark"]
@@ -43,7 +44,9 @@ def benchmark(
         The result, the discussion's sentences and the written paths.
     """
     started = time.perf_counter()
-    with Session(workers, client=client, scheduler=scheduler) as session:
+    # every task's reference is fitted to its arm by design (the resolved reference is in
+    # results.jsonl): the fit's warnings are silenced here and in spawned workers
+    with quiet_runs(), Session(workers, client=client, scheduler=scheduler) as session:
         result = run_benchmark(selection, session=session, cache=cache, progress=progress)
         points = hold_study(session) if hold else []
     result.timings["wall_s"] = time.perf_counter() - started

@@ -21,19 +21,46 @@ from fcc_pin.benchmark.rank import Cell
 from fcc_pin.benchmark.suite import BenchmarkResult
 from fcc_pin.benchmark.tasks import task_changes
 from fcc_pin.config import RunConfig
+from fcc_pin.experiments.tuning.protocol import CHATTER_FACTOR
 from fcc_pin.model.robot import load_robot
 from fcc_pin.runs import Session
 
-__all__ = ["HOLD_ETAS", "HoldPoint", "discussion", "hold_study", "oracle_check"]
+__all__ = [
+    "HOLD_ETAS",
+    "HoldPoint",
+    "discussion",
+    "free_below",
+    "hold_sentences",
+    "hold_study",
+    "oracle_check",
+]
 
-HOLD_ETAS: tuple[float, ...] = (2000.0, 1000.0, 500.0, 200.0, 100.0, 50.0)
+HOLD_ETAS: tuple[float, ...] = (2000.0, 1000.0, 500.0, 300.0, 250.0, 200.0, 100.0, 50.0,
+                                 20.0, 10.0)  # fmt: skip
 HOLD_VARIANTS: tuple[tuple[str, dict[str, float]], ...] = (
     ("leakage 1/s", {"controller__leakage": 1.0}),
-    ("leakage 10/s", {"controller__leakage": 10.0}),
+    ("leakage 100/s", {"controller__leakage": 100.0}),
+    ("theta_max 0.5", {"controller__theta_max": 0.5}),
     ("theta_max 5", {"controller__theta_max": 5.0}),
 )
 CHATTER_FREE = 1.0
-"""mean|Δu| (N·m per sample) below which a hold counts as free of chattering (TDC: ~0.02)."""
+"""mean|Δu| (N·m per sample) below which a hold counts as free of chattering: 1/63 of
+FCC's at η = 2000 (63 N·m), 65 × TDC's (0.015 N·m) on the paper's arm."""
+
+
+def free_below(points: Sequence[HoldPoint], bound: float) -> float | None:
+    """The largest η at and below which FCC's hold stays under ``bound``.
+
+    Returns:
+        The largest studied η such that at it and at every smaller η studied
+        max_j mean|Δu_j| < ``bound`` (N·m per sample); ``None`` if not even the smallest.
+    """
+    best = None
+    for p in sorted(points, key=lambda p: p.eta):
+        if not max(p.mean_du) < bound:
+            break
+        best = p.eta
+    return best
 
 
 @dataclass(frozen=True)
@@ -113,8 +140,10 @@ def discussion(result: BenchmarkResult, hold: Sequence[HoldPoint] = ()) -> list[
     good, total, misses = oracle_check(result.cells)
     if total:
         tail = (": " + "; ".join(misses[:6]) + (" …" if len(misses) > 6 else "")) if misses else "."
-        out.append(f"The oracle is first or within the seed spread of the first in {good} of "
-                   f"{total} ideal-sensing rows{tail}")
+        out.append(
+            f"The oracle is first or within the seed spread of the first in {good} of "
+            f"{total} ideal-sensing rows{tail}"
+        )
     real = [c for c in result.cells if c.controller == "ctc-oracle"]
     ideal = {c.row[:3]: c.nerr for c in real if c.sensing == "ideal"}
     ratios = [
@@ -130,20 +159,44 @@ def discussion(result: BenchmarkResult, hold: Sequence[HoldPoint] = ()) -> list[
         out.append("Failed runs (diverged or error, kept as results): " + ", ".join(
             f"{s.controller} {s.failures}" for s in failures) + ".")  # fmt: skip
     if hold:
-        paper = [p for p in hold if p.label.startswith("eta ") and "," not in p.label]
-        free = [p for p in paper if max(p.mean_du) < CHATTER_FREE]
-        first = paper[0] if paper else None
-        if first is not None:
-            out.append(
-                f"Hold task (paper arm, no friction, ideal): FCC at η = {first.eta:g} chatters, "
-                f"mean|Δu| {' / '.join(f'{x:.3g}' for x in first.mean_du)} N·m per sample, max|u| "
-                f"{' / '.join(f'{x:.3g}' for x in first.max_u)} N·m; by η: " + ", ".join(
-                    f"{p.eta:g} → {max(p.mean_du):.3g}" for p in paper) + ".")  # fmt: skip
-        if free:
-            out.append(f"The chattering (mean|Δu| < {CHATTER_FREE:g} N·m per sample) is gone "
-                       f"for η ≤ {max(p.eta for p in free):g}.")  # fmt: skip
-        for p in hold:
-            if "," in p.label:
-                out.append(f"FCC {p.label}: mean|Δu| {max(p.mean_du):.3g} N·m per sample, "
-                           f"hold RMS {p.rms:.3g} rad.")  # fmt: skip
+        out += hold_sentences(hold)
+    return out
+
+
+def hold_sentences(hold: Sequence[HoldPoint]) -> list[str]:
+    """What the hold study says: FCC's chattering by η, where it stops, the variants."""
+    out: list[str] = []
+    paper = [p for p in hold if p.label.startswith("eta ") and "," not in p.label]
+    tdc = next((p for p in hold if p.label == "tdc"), None)
+    if not paper or any(not math.isfinite(x) for p in paper for x in p.mean_du):
+        return ["Hold study: a run of FCC failed (see results)."]
+    first = paper[0]
+    out.append(
+        f"Hold task (paper arm, quintic move by (1, 0.5) rad then hold, no friction, ideal "
+        f"sensing): FCC at η = {first.eta:g} chatters, mean|Δu| "
+        f"{' / '.join(f'{x:.3g}' for x in first.mean_du)} N·m per sample and max|u| "
+        f"{' / '.join(f'{x:.3g}' for x in first.max_u)} N·m on the hold (TDC: "
+        + (f"{' / '.join(f'{x:.2g}' for x in tdc.mean_du)} N·m per sample)" if tdc else "—)")
+        + "; by η (largest joint): "
+        + ", ".join(f"{p.eta:g} → {max(p.mean_du):.3g}" for p in paper) + "."
+    )  # fmt: skip
+    eta = free_below(paper, CHATTER_FREE)
+    if eta is not None:
+        above = min((p.eta for p in paper if p.eta > eta), default=None)
+        out.append(f"The chattering (mean|Δu| ≥ {CHATTER_FREE:g} N·m per sample) disappears "
+                   f"below η ≈ {above:g}: measured free at η ≤ {eta:g}, not at {above:g}."
+                   if above else f"No chattering at any η studied (≤ {eta:g}).")  # fmt: skip
+    if tdc is not None:
+        bound = CHATTER_FACTOR * max(tdc.mean_du)
+        near = free_below(paper, bound)
+        out.append(f"Within the tuning protocol's bound ({CHATTER_FACTOR:g} × TDC's mean|Δu|, "
+                   f"{bound:.2g} N·m per sample) only at η ≤ {near:g}; the hold RMS falls "
+                   f"with η too ({first.rms:.2g} rad at η = {first.eta:g}, {tdc.rms:.2g} "
+                   f"for TDC): on a hold the adaptation only adds error."
+                   if near is not None else f"At no η studied within {CHATTER_FACTOR:g} × "
+                   f"TDC's mean|Δu| ({bound:.2g} N·m per sample).")  # fmt: skip
+    for p in hold:
+        if "," in p.label:
+            out.append(f"FCC {p.label}: mean|Δu| {max(p.mean_du):.3g} N·m per sample, max|u| "
+                       f"{max(p.max_u):.3g} N·m, hold RMS {p.rms:.3g} rad.")  # fmt: skip
     return out

@@ -47,23 +47,38 @@ def _finite(x: Any) -> Any:
 
 
 def task_matrix(
-    cells: Sequence[Cell], field: str = "nerr"
+    cells: Sequence[Cell], field: str = "nerr", geometric: bool = True
 ) -> tuple[list[str], list[str], np.ndarray]:
-    """Controllers × tasks: geometric mean of ``field`` over finished cells (``nan``: none)."""
+    """Controllers × tasks: mean of ``field`` over finished cells (``nan``: none).
+
+    Args:
+        cells: The ranked cells.
+        field: A numeric :class:`~fcc_pin.benchmark.rank.Cell` attribute.
+        geometric: Geometric mean over the cells with a positive value (errors spanning
+            decades); else the arithmetic mean over finite values (chattering, often 0).
+    """
     controllers = list(dict.fromkeys(c.controller for c in cells))
     tasks = list(dict.fromkeys(c.task for c in cells))
     groups: dict[tuple[str, str], list[float]] = defaultdict(list)
     for c in cells:
         v = getattr(c, field)
-        if math.isfinite(v) and v > 0:
+        if math.isfinite(v) and (v > 0 or not geometric):
             groups[(c.controller, c.task)].append(v)
     m = np.full((len(controllers), len(tasks)), np.nan)
     for i, ctrl in enumerate(controllers):
         for j, task in enumerate(tasks):
             vals = groups.get((ctrl, task))
             if vals:
-                m[i, j] = float(np.exp(np.mean(np.log(vals))))
+                m[i, j] = float(np.exp(np.mean(np.log(vals))) if geometric else np.mean(vals))
     return controllers, tasks, m
+
+
+def _matrix_lines(title: str, cells: Sequence[Cell], field: str, geometric: bool) -> list[str]:
+    controllers, tasks, m = task_matrix(cells, field, geometric)
+    lines = ["", title, "", "| controller | " + " | ".join(tasks) + " |",
+             "|" + "---|" * (len(tasks) + 1)]  # fmt: skip
+    return lines + [f"| {c} | " + " | ".join(_num(v) for v in m[i]) + " |"
+                    for i, c in enumerate(controllers)]  # fmt: skip
 
 
 def _figures(result: BenchmarkResult, out: Path) -> list[str]:
@@ -140,12 +155,11 @@ def markdown(result: BenchmarkResult, discussion: Sequence[str] = (), figures: s
         "| " + " | ".join(HEADERS) + " |", "|" + "---|" * len(HEADERS),
     ]  # fmt: skip
     lines += ["| " + " | ".join(_standing_cells(s)) + " |" for s in result.standings]
-    controllers, tasks, m = task_matrix(result.cells)
-    lines += ["", "Normalised error by task (geometric mean over arms, friction laws, sensings):",
-              "", "| controller | " + " | ".join(tasks) + " |",
-              "|" + "---|" * (len(tasks) + 1)]  # fmt: skip
-    lines += [f"| {c} | " + " | ".join(_num(v) for v in m[i]) + " |"
-              for i, c in enumerate(controllers)]  # fmt: skip
+    lines += _matrix_lines("Normalised error by task (geometric mean over arms, friction "
+                           "laws, sensings):", result.cells, "nerr", True)  # fmt: skip
+    lines += _matrix_lines("Chattering by task, N·m per sample (mean|Δu| in excess of the "
+                           "ideal torque's; arithmetic mean over arms, friction laws, "
+                           "sensings):", result.cells, "chatter", False)  # fmt: skip
     if discussion:
         lines += ["", "## Discussion", "", *[f"- {d}" for d in discussion]]
     if figures is not None and figures != "-":

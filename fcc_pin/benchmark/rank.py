@@ -77,7 +77,7 @@ def cells(scores: Sequence[Score]) -> list[Cell]:
         values = np.array([s.nerr for s in ok])
         nerr = float(values.mean()) if ok and not failures else math.nan
         spread = float(values.std(ddof=1)) if len(ok) > 1 and not failures else 0.0
-        mean = (lambda xs: float(np.mean(xs)) if xs else math.nan)  # noqa: E731
+        mean = lambda xs: float(np.mean(xs)) if xs else math.nan  # noqa: E731
         out.append(Cell(controller, *row, nerr=nerr, spread=spread,
                         chatter=mean([s.chatter for s in ok]),
                         chatter_rel=mean([s.chatter_rel for s in ok]),

@@ -3,10 +3,18 @@
 Everything runs on one run-layer :class:`~fcc_pin.runs.Session` (in this process, local
 workers or a Dask cluster), so the tables are bit-identical wherever they ran: the
 tuning in one call, the evaluation in one call, every failure a recorded outcome.
+
+Resumable: with a cache directory, every finished evaluation run is appended, as its
+outcome's JSON keyed by :func:`~fcc_pin.runs.config_hash` of its typed config, to
+``runs-<fcc-pin version>.jsonl`` there as its batch finishes; a rerun (after an
+interruption, or of an overlapping selection) runs only the configs not in that file.
+Runs that ended in an ``"error"`` (a plugin's exception, say) are not kept, so they run
+again.
 """
 
 from __future__ import annotations
 
+import json
 import time
 import warnings
 from collections.abc import Callable
@@ -17,12 +25,13 @@ from typing import Any
 from fcc_pin.benchmark.axes import ARMS, Selection, friction_changes
 from fcc_pin.benchmark.rank import Cell, Standing, cells, rank_cells, standings
 from fcc_pin.benchmark.score import Score, score_run
-from fcc_pin.benchmark.tasks import task_changes
+from fcc_pin.benchmark.tasks import initial_offset, task_changes
 from fcc_pin.benchmark.tune import DEFAULT_CACHE, row_changes, tune_suite
 from fcc_pin.config import RunConfig
 from fcc_pin.errors import FccPinWarning
 from fcc_pin.model.robot import load_robot
-from fcc_pin.runs import RunOutcome, Session
+from fcc_pin.runs import RunOutcome, Session, config_hash
+from fcc_pin.version import __version__
 
 __all__ = ["BenchmarkResult", "evaluation_configs", "run_benchmark"]
 
@@ -70,9 +79,56 @@ def evaluation_configs(
                            "friction": friction, "sensing": sensing, "seed": seed})  # fmt: skip
             configs.append(base.with_(
                 **ARMS[arm], **task_cfg, **friction_changes(friction), sensing__preset=sensing,
-                sim__seed=seed, **row_changes(controller, params[(arm, sensing)][controller]),
+                sim__seed=seed, **initial_offset(seed, robots[arm]),
+                **row_changes(controller, params[(arm, sensing)][controller]),
             ))  # fmt: skip
     return labels, configs
+
+
+def run_resumable(
+    session: Session,
+    configs: list[RunConfig],
+    cache: Path | None,
+    progress: ProgressFn | None = None,
+) -> list[RunOutcome]:
+    """``session.run(configs)``, skipping the runs already stored in ``cache`` (module doc).
+
+    Returns:
+        One outcome per config, in order; stored ones read back (their ``wall_time`` is
+        the original run's).
+    """
+    if cache is None:
+        return session.run(configs, progress=progress)
+    cache.mkdir(parents=True, exist_ok=True)
+    path = cache / f"runs-{__version__}.jsonl"
+    stored: dict[str, RunOutcome] = {}
+    if path.is_file():
+        for line in path.read_text(encoding="utf-8").splitlines():
+            try:
+                record = json.loads(line)
+            except json.JSONDecodeError:  # a line cut short by an interruption
+                continue
+            stored[record["key"]] = RunOutcome.from_json(record["outcome"])
+    keys = [config_hash(c) for c in configs]
+    todo = [i for i, k in enumerate(keys) if k not in stored]
+    done = len(configs) - len(todo)
+    with open(path, "a", encoding="utf-8") as fh:
+
+        def keep(indices: list[int], outcomes: list[RunOutcome]) -> None:
+            for i, outcome in zip(indices, outcomes, strict=True):
+                if outcome.status != "error":
+                    record = {"key": keys[todo[i]], "outcome": outcome.to_json()}
+                    fh.write(json.dumps(record, default=str) + "\n")
+            fh.flush()
+
+        def moved(n: int, total: int) -> None:
+            if progress is not None:
+                progress(done + n, done + total)
+
+        fresh = session.run([configs[i] for i in todo], progress=moved, on_batch=keep)
+    for i, outcome in zip(todo, fresh, strict=True):
+        stored[keys[i]] = outcome
+    return [stored[k] for k in keys]
 
 
 def run_benchmark(
@@ -122,7 +178,7 @@ def run_benchmark(
             if progress is not None:
                 progress(tune_total[0] + done, tune_total[0] + total)
 
-        outcomes = session.run(configs, progress=eval_progress)
+        outcomes = run_resumable(session, configs, cache, eval_progress)
         evaluated = time.perf_counter()
         robots = {a: load_robot(a) for a in selection.arms}
         ideal_cache: dict[str, Any] = {}

@@ -31,7 +31,7 @@ import numpy as np
 
 from fcc_pin.errors import ConfigError
 
-__all__ = ["PAYLOAD_KG", "TASKS", "Task", "task_changes"]
+__all__ = ["OFFSET_RAD", "PAYLOAD_KG", "TASKS", "Task", "initial_offset", "task_changes"]
 
 
 @dataclass(frozen=True)
@@ -60,6 +60,26 @@ TASKS: dict[str, Task] = {
 
 PAYLOAD_KG: dict[str, float] = {"paper-2dof": 10.0, "ur5": 3.0, "panda-gaz": 2.0}
 """Payload mass per arm (kg); others 1 kg."""
+
+OFFSET_RAD = 0.01
+"""Largest initial position offset per joint of an evaluation seed (rad)."""
+
+
+def initial_offset(seed: int, robot: Any) -> dict[str, Any]:
+    """The typed ``initial.q`` change of evaluation seed ``seed``: a seeded start off the reference.
+
+    Every task's reference starts at the arm's home posture (sines have no offset and no
+    phase, quintic moves start at home), so ``initial.q`` = home + δ with δ_j uniform in
+    ±:data:`OFFSET_RAD` drawn from ``numpy.random.default_rng(seed)``, kept 1 mrad inside
+    the joint limits; q̇(0) stays the reference's. With ideal sensing this offset is
+    what the seeds change (the sensing noise is seeded by ``sim.seed`` too).
+    """
+    home = np.asarray(robot.home, dtype=float)
+    delta = np.random.default_rng(seed).uniform(-OFFSET_RAD, OFFSET_RAD, home.shape[0])
+    lower = np.asarray(robot.lower, dtype=float) + 1e-3
+    upper = np.asarray(robot.upper, dtype=float) - 1e-3
+    q0 = np.minimum(np.maximum(home + delta, np.minimum(lower, home)), np.maximum(upper, home))
+    return {"initial__q": tuple(float(x) for x in q0)}
 
 
 def _hold_target(arm: str, robot: Any) -> tuple[np.ndarray, np.ndarray]:

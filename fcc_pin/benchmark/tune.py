@@ -3,7 +3,7 @@
 This is :mod:`fcc_pin.experiments.tuning` generalised to arms and to every benchmarked
 controller, not a second protocol: the same equal budget (each controller's defaults
 plus ``budget − 1`` seeded Latin-hypercube draws over its declared ranges, drawn by the
-same :func:`~fcc_pin.experiments.sweep.sampling.draw_columns`), the same judge
+same :func:`~fcc_pin.experiments.tuning.space.candidates`), the same judge
 (:func:`~fcc_pin.experiments.tuning.protocol.judge`: mean RMS over joints and cases; no
 divergence, mean|Δu| ≤ 2 × TDC-at-defaults and no more clipping than it, per joint and
 case) and the same choice (:func:`~fcc_pin.experiments.tuning.protocol.choose`).
@@ -13,9 +13,10 @@ What changes per arm are the tuning cases, which are never evaluation cases:
 
 Search spaces: :data:`~fcc_pin.experiments.tuning.space.SEARCH_SPACES` for our
 controllers, :data:`EXTRA_SPACES` for CTC and the oracle (their k1, k2 over TDC's
-ranges), a plugin class's ``tuning`` attribute (``{"kp": ("log", 1, 1e4)}``); a
-controller without declared ranges keeps its defaults. Variants (``fcc-leak``) search
-their base controller's space with their fixed keys held.
+ranges), a plugin class's ``tuning`` attribute (``{"kp": ("log", 1, 1e4)}``, read by
+:func:`~fcc_pin.experiments.tuning.space.search_space`); a controller without declared
+ranges keeps its defaults. Variants (``fcc-paper``, ``fcc-leak``) search their base
+controller's space without their fixed keys (``fcc-paper`` fixes both: not tuned).
 """
 
 from __future__ import annotations
@@ -30,8 +31,6 @@ from typing import Any
 
 from fcc_pin.benchmark.axes import VARIANTS, friction_changes
 from fcc_pin.config import RunConfig
-from fcc_pin.errors import ConfigError
-from fcc_pin.experiments.sweep.sampling import SampleRange, draw_columns
 from fcc_pin.experiments.tuning.protocol import (
     CHATTER_FACTOR,
     PROTOCOL_VERSION,
@@ -39,7 +38,8 @@ from fcc_pin.experiments.tuning.protocol import (
     choose,
     judge,
 )
-from fcc_pin.experiments.tuning.space import SEARCH_SPACES, ParameterRange
+from fcc_pin.experiments.tuning.space import SEARCH_SPACES, ParameterRange, candidates
+from fcc_pin.experiments.tuning.space import search_space as protocol_space
 from fcc_pin.runs import RunOutcome, Session
 
 __all__ = ["DEFAULT_CACHE", "EXTRA_SPACES", "TUNING_FRICTION", "search_space", "tune_suite"]
@@ -63,28 +63,14 @@ def base_controller(row: str) -> tuple[str, dict[str, Any]]:
 
 
 def search_space(row: str) -> tuple[ParameterRange, ...]:
-    """The declared parameter ranges of a benchmark row (empty: nothing to tune)."""
-    name, _ = base_controller(row)
-    if name in SEARCH_SPACES:
-        return SEARCH_SPACES[name]
-    if name in EXTRA_SPACES:
-        return EXTRA_SPACES[name]
-    from fcc_pin.controllers import CONTROLLERS
+    """The declared parameter ranges of a benchmark row (empty: nothing to tune).
 
-    declared = getattr(getattr(CONTROLLERS.get(name), "controller", None), "tuning", None)
-    if not isinstance(declared, Mapping):
-        return ()
-    ranges = []
-    for key, spec in declared.items():
-        try:
-            kind, lo, hi = spec
-            ranges.append(ParameterRange(str(key), float(lo), float(hi), log=kind == "log"))
-        except (TypeError, ValueError):
-            raise ConfigError(
-                f"controller {name!r}: tuning[{key!r}] = {spec!r}: "
-                'expected ("log" or "lin", lo, hi)'
-            ) from None
-    return tuple(ranges)
+    The protocol's :func:`~fcc_pin.experiments.tuning.space.search_space` (built-ins and
+    a plugin's declared ``tuning``), plus :data:`EXTRA_SPACES` for CTC and the oracle.
+    """
+    name, fixed = base_controller(row)
+    space = EXTRA_SPACES[name] if name in EXTRA_SPACES else protocol_space(name)
+    return tuple(r for r in space if r.key not in fixed)
 
 
 def defaults_of(row: str) -> dict[str, float]:
@@ -101,15 +87,11 @@ def defaults_of(row: str) -> dict[str, float]:
 
 
 def draws(row: str, budget: int, seed: int = 0) -> list[dict[str, float]]:
-    """``budget`` parameter sets of ``row``: its defaults, then Latin-hypercube draws."""
+    """``budget`` parameter sets of ``row``: its defaults, then the protocol's LHS draws."""
     space = search_space(row)
-    first = defaults_of(row)
     if budget <= 1 or not space:
-        return [first]
-    ranges = [SampleRange(r.key, r.lo, r.hi, r.log, f"{r.key}={r.lo}:{r.hi}") for r in space]
-    columns = draw_columns([], ranges, budget - 1, seed)
-    return [first, *({r.key: float(f"{columns[r.key][i]:.4g}") for r in space}
-                     for i in range(budget - 1))]  # fmt: skip
+        return [defaults_of(row)]
+    return candidates(row, budget, seed, defaults_of(row), space=space)
 
 
 def row_changes(row: str, params: Mapping[str, float]) -> dict[str, Any]:
@@ -192,7 +174,8 @@ def tune_suite(
         if REFERENCE not in rows:
             jobs.append((arm, s, REFERENCE, defaults_of(REFERENCE)))
         for row in rows:
-            jobs.extend((arm, s, row, p) for p in draws(row, budget))
+            if search_space(row):  # a row without ranges runs at its defaults, untuned
+                jobs.extend((arm, s, row, p) for p in draws(row, budget))
     cases = tuning_cases(quick)
     base = RunConfig()
     configs = [base.with_(**arms[a], sensing__preset=s, **case, **row_changes(r, p))
@@ -205,6 +188,11 @@ def tune_suite(
         reference = next(o for r, p, o in mine if r == REFERENCE and p == defaults_of(REFERENCE))
         chosen, record = {}, {}
         for row in rows:
+            if not search_space(row):
+                chosen[row] = defaults_of(row)
+                record[row] = {"feasible": None, "why": "no parameter ranges: its defaults",
+                               "score": None, "params": chosen[row]}  # fmt: skip
+                continue
             cands = [judge(p, o, reference, CHATTER_FACTOR) for r, p, o in mine if r == row]
             tuned = choose(row, s, cands)
             chosen[row] = tuned.params

@@ -52,8 +52,11 @@ _BUILTINS: dict[str, ControllerSpec] = {
         CTCConfig, CTC, "computed torque on a rigid-body model copy (no friction)", model_based=True
     ),
     "ctc-oracle": ControllerSpec(
-        OracleConfig, Oracle, "computed torque + exact friction law on copies (benchmark oracle)",
-        model_based=True, friction_based=True,
+        OracleConfig,
+        Oracle,
+        "computed torque + exact friction law on copies (benchmark oracle)",
+        model_based=True,
+        friction_based=True,
     ),
 }
 

@@ -1,19 +1,35 @@
 """The benchmark's oracle: computed torque with the plant's exact model *and* friction law.
 
-    u = RNEA_model(q, q̇, q̈_d + K_D·ė + K_P·e) + F(q, q̇)
+    a = q̈_d + K_D·ė + K_P·e,     v⁺ = q̇ + ½·L·a
+    u = RNEA_model(q, q̇, a) + F_even(q, v⁺) + F_odd(q, v⁺)·min(1, |v⁺| / v_reg)
 
 The rigid-body model is an explicit copy (as for :mod:`~fcc_pin.controllers.ctc`) and
 the friction law ``F`` is an explicit *copy* of the plant's friction law (a
 ``torque(q, dq) -> N·m`` object such as :class:`fcc_pin.plant.friction.JointFriction`),
 handed over by whoever builds the controller (:func:`fcc_pin.simulate` passes
 ``copy.deepcopy`` of the run's law); the controller never sees the plant object and
-imports nothing from ``plant``. ``F`` is evaluated at the *sensed* q and q̇, so the
-oracle pays what its sensing costs. For LuGre the single-valued law is the steady-state
-map Fv·q̇ + g(q̇)·sgn(q̇) (the bristle state is not measurable); for Coulomb friction the
-set-valued part at q̇ = 0 is taken as 0 (sgn 0 = 0), the feedback holds the rest.
+imports nothing from ``plant``. Everything is evaluated at the *sensed* q and q̇, so the
+oracle pays what its sensing costs.
 
-With ideal sensing the remaining error is the zero-order hold's: O(L), as for CTC
-without friction (see :mod:`~fcc_pin.controllers.ctc`).
+Why at v⁺, the mean velocity over the coming period under the commanded acceleration
+(exact to first order for viscous friction), and not at the sensed q̇: Coulomb friction is set-valued at rest, and F(q, 0) = 0 (sgn 0 = 0)
+supplies no breakaway torque, so at every velocity reversal and at the start of a move
+the PD term has to build up F_c first — an error of about F_c / (M·K_P), which made the
+"exact" law lose to TDE-based laws on the reversal task (measured on the paper's arm,
+``vc-high``, ideal sensing: RMS 0.052 rad at the sensed q̇ against about 10⁻⁵ rad at v⁺).
+At v⁺ the law gives the friction of the motion the controller is commanding, so from
+rest it breaks away at once. F_even, F_odd are the parts even and odd in the velocity
+(F(q, ±v⁺) averaged, halved difference); the odd one (Coulomb, Stribeck, viscous) is
+faded out linearly below ``v_reg`` so that a converged hold, where the sign of v⁺ is
+round-off, does not flip ±F_c from one sample to the next. ``friction_at = "sensed"``
+gives the plain F(q, q̇) for comparison. For LuGre the single-valued law is the
+steady-state map Fv·q̇ + g(q̇)·sgn(q̇) (the bristle state is not measurable).
+
+With ideal sensing and a single-valued law the remaining error is the zero-order hold's:
+O(L), as for CTC without friction (see :mod:`~fcc_pin.controllers.ctc`). What it cannot
+cancel is a Stribeck law's negative slope at low speed (dF/dq̇ down to
+−√2·e^(−½)·(F_s − F_c)/v_s): held over one period it is an instability faster than the
+control loop, which high-gain robust laws ride better.
 """
 
 from __future__ import annotations
@@ -47,11 +63,20 @@ class OracleConfig(ControllerConfig):
     Attributes:
         k1: First error-dynamics gain (1/s), per joint.
         k2: Second error-dynamics gain (1/s), per joint.
+        friction_at: ``"predicted"``: the friction law at the mean velocity of the
+            coming period under the commanded acceleration, q̇ + ½·L·a (supplies the
+            breakaway torque at rest); ``"sensed"``: at the sensed q̇ (sgn 0 = 0: the PD must
+            build up the stiction torque at every reversal).
+        v_reg: Below this predicted speed (rad/s) the velocity-odd part of the law
+            (Coulomb, Stribeck) is scaled by |v|/v_reg, so a converged hold does not
+            flip ±Fc from one sample to the next.
     """
 
     name: Literal["ctc-oracle"] = "ctc-oracle"
     k1: Vector = field(default=10.0, metadata=gt0("1/s"))
     k2: Vector = field(default=70.0, metadata=gt0("1/s"))
+    friction_at: Literal["predicted", "sensed"] = "predicted"
+    v_reg: float = field(default=1e-3, metadata=gt0("rad/s"))
 
 
 class Oracle(Controller):
@@ -97,10 +122,18 @@ class Oracle(Controller):
         self.model = perturbed_model(model, 0.0)
         self.data = self.model.createData()
         self.friction: FrictionLaw = friction
+        self.mode, self.v_reg = config.friction_at, float(config.v_reg)
         self._acc = np.zeros(n_joints)
 
     def compute(self, row: int, obs: np.ndarray, out: np.ndarray) -> None:
-        """Write u_k = RNEA(q, q̇, q̈_d + K_D ė + K_P e) + F(q, q̇) (N·m) into ``out``."""
+        """Write u_k = RNEA(q, q̇, a) + F̂(q, q̇ + ½L·a) (N·m) into ``out`` (module doc)."""
         _ctc_acceleration(obs, self.kd, self.kp, self._acc)
-        out[:] = pin.rnea(self.model, self.data, obs[Q], obs[DQ], self._acc)
-        out += self.friction.torque(obs[Q], obs[DQ])
+        q, dq = obs[Q], obs[DQ]
+        out[:] = pin.rnea(self.model, self.data, q, dq, self._acc)
+        if self.mode == "sensed":
+            out += self.friction.torque(q, dq)
+            return
+        v = dq + 0.5 * self.period * self._acc  # mean velocity over the coming period
+        ahead, behind = self.friction.torque(q, v), self.friction.torque(q, -v)
+        odd = 0.5 * (ahead - behind)
+        out += 0.5 * (ahead + behind) + odd * np.minimum(1.0, np.abs(v) / self.v_reg)

@@ -68,7 +68,7 @@ def _compiled_spec(name: str, origin: str, cls: type[Controller]) -> ControllerS
     doc = (inspect.getdoc(cls) or "").strip().splitlines()
     summary = str(getattr(cls, "summary", "") or (doc[0] if doc else f"plugin {origin}"))
     return ControllerSpec(config, cls, summary, bool(getattr(cls, "model_based", False)),
-                          ranges, origin)  # fmt: skip
+                          tuning=ranges, origin=origin)  # fmt: skip
 
 
 def _broken_spec(name: str, origin: str, message: str) -> ControllerSpec:

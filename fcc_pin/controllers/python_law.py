@@ -86,7 +86,7 @@ def parse_tuning(
                 f'{where}[{key!r}] = {value!r}: expected ("log" or "linear", lo, hi), lo < hi'
             )
         if value[0] == "log" and lo <= 0.0:
-            raise PluginError(f"{where}[{key!r}] = {value!r}: a \"log\" range needs lo > 0")
+            raise PluginError(f'{where}[{key!r}] = {value!r}: a "log" range needs lo > 0')
         ranges.append((key, str(value[0]), lo, hi))
     return tuple(ranges)
 

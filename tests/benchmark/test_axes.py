@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from fcc_pin.benchmark import select
-from fcc_pin.benchmark.axes import ARMS, FRICTIONS, QUICK, controller_names
+from fcc_pin.benchmark.axes import ARMS, FRICTIONS, QUICK
 from fcc_pin.benchmark.tasks import TASKS
 from fcc_pin.controllers import CONTROLLERS
 from fcc_pin.errors import ConfigError
@@ -16,8 +16,9 @@ def test_default_suite_has_every_axis():
     assert set(sel.arms) == set(ARMS) and len(sel.arms) >= 5
     assert sel.tasks == tuple(TASKS) and sel.friction == tuple(FRICTIONS)
     assert sel.sensing == ("ideal", "realistic") and sel.seeds == 3
-    assert "ctc-oracle" in sel.controllers and "fcc-leak" in sel.controllers
-    assert set(CONTROLLERS) <= set(sel.controllers)
+    assert sel.controllers == (*CONTROLLERS, "fcc-paper") and "ctc-oracle" in sel.controllers
+    assert "fcc-leak" not in sel.controllers  # a variant on request only
+    assert select(controllers="fcc-leak,tdc").controllers == ("fcc-leak", "tdc")
 
 
 def test_identified_friction_only_on_the_twin():
@@ -52,9 +53,3 @@ def test_narrowing_keeps_order_and_drops_duplicates():
 def test_bad_counts(kw):
     with pytest.raises(ConfigError, match="expected an integer"):
         select(**kw)
-
-
-def test_registry_is_read_at_call_time(monkeypatch):
-    monkeypatch.setitem(CONTROLLERS, "plugin-x", CONTROLLERS["tdc"])
-    assert "plugin-x" in controller_names()
-    assert "plugin-x" in select(controllers="plugin-x,tdc").controllers

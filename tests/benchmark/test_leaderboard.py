@@ -6,7 +6,7 @@ import csv
 import json
 import math
 
-from fcc_pin.benchmark.discussion import HoldPoint, discussion, oracle_check
+from fcc_pin.benchmark.discussion import HoldPoint, discussion, free_below, oracle_check
 from fcc_pin.benchmark.leaderboard import FIGURES, task_matrix, write_leaderboard
 
 
@@ -38,9 +38,26 @@ def test_task_matrix_is_the_geometric_mean(synthetic):
 def test_oracle_check_and_discussion(synthetic):
     good, total, misses = oracle_check(synthetic.cells)
     assert (good, total, misses) == (2, 2, [])
-    hold = [HoldPoint("eta 2000", 2000.0, (63.0, 33.0), (565.0, 284.0), 1e-3),
-            HoldPoint("eta 100", 100.0, (0.2, 0.1), (50.0, 20.0), 1e-3),
-            HoldPoint("eta 2000, leakage 1/s", 2000.0, (0.5, 0.4), (60.0, 30.0), 2e-3)]
+    hold = [
+        HoldPoint("tdc", math.nan, (0.015, 0.008), (23.0, 3.0), 6e-5),
+        HoldPoint("eta 2000", 2000.0, (63.0, 33.0), (565.0, 284.0), 1e-3),
+        HoldPoint("eta 300", 300.0, (1.8, 0.9), (88.0, 37.0), 6e-4),
+        HoldPoint("eta 100", 100.0, (0.2, 0.1), (50.0, 20.0), 3e-4),
+        HoldPoint("eta 10", 10.0, (0.02, 0.01), (24.0, 4.0), 8e-5),
+        HoldPoint("eta 2000, leakage 1/s", 2000.0, (0.5, 0.4), (60.0, 30.0), 2e-3),
+    ]
     text = " ".join(discussion(synthetic, hold))
     assert "Best mean rank: ctc-oracle" in text and "2 of 2 ideal-sensing rows" in text
-    assert "gone for η ≤ 100" in text and "fcc 2" in text and "leakage 1/s" in text
+    # < 1 N·m per sample at 100 and 10, not at 300; within 2 × TDC's 0.015 only at 10
+    assert "disappears below η ≈ 300: measured free at η ≤ 100, not at 300" in text
+    assert "(2 × TDC's mean|Δu|, 0.03 N·m per sample) only at η ≤ 10" in text
+    assert "fcc 2" in text and "leakage 1/s: mean|Δu| 0.5 N·m per sample" in text
+
+
+def test_free_below_needs_every_smaller_eta_free():
+    def point(eta, du):
+        return HoldPoint(f"eta {eta:g}", eta, (du,), (0.0,), 0.0)
+
+    points = [point(2000, 63.0), point(200, 0.5), point(100, 1.5), point(50, 0.1)]
+    assert free_below(points, 1.0) == 50  # 200 is below 1 but 100 above it
+    assert free_below(points, 100.0) == 2000 and free_below(points, 0.05) is None

@@ -46,10 +46,14 @@ def test_compensates_the_exact_friction_law_at_the_sensed_state():
     assert np.allclose(u_oracle - u_ctc, [3.0 * 0.5 + 5.0, 4.0 * -1.0 - 6.0], rtol=0, atol=1e-12)
 
 
-def test_error_is_the_zoh_floor_proportional_to_the_period():
-    # viscous friction is single-valued: the oracle cancels model and friction exactly,
-    # so what is left is the zero-order hold's O(L) error (see controllers/ctc.py)
-    oracle = BASE.with_(controller__name="ctc-oracle")
+@pytest.mark.parametrize("mode", [{"controller__friction_at": "sensed"},
+                                  {"controller__v_reg": 1e-9}])  # fmt: skip
+def test_error_is_the_zoh_floor_proportional_to_the_period(mode):
+    # viscous friction is single-valued: the oracle cancels model and friction exactly
+    # (at the sensed q̇, or at v⁺ = q̇ + ½L·a, off by O(fv·L·a) too; v_reg → 0 so the
+    # fade near q̇ = 0 does not add a period-independent term), so what is left is the
+    # zero-order hold's O(L) error (see controllers/ctc.py)
+    oracle = BASE.with_(controller__name="ctc-oracle", **mode)
     coarse = rms(oracle.with_(sim__period=2e-3, sim__substeps=10))
     fine = rms(oracle.with_(sim__period=1e-3, sim__substeps=20))
     ratio = fine / coarse
@@ -62,3 +66,48 @@ def test_batch_equals_simulate():
     config = BASE.with_(controller__name="ctc-oracle", sim__duration=3.0)
     (out,) = Session(1).run([config])
     assert out.metrics.RMS == compute_metrics(fcc_pin.simulate(config)).RMS
+
+
+def _at_rest(mode, a0, v_reg=1e-3):
+    """The oracle's friction term at rest on the reference, commanded acceleration a0."""
+    robot = load_robot("paper-2dof")
+    friction = JointFriction.viscous_coulomb(np.array([3.0, 4.0]), np.array([5.0, 6.0]))
+    config = CONTROLLERS["ctc-oracle"].config().__class__(friction_at=mode, v_reg=v_reg)
+    oracle = make_controller(config, 2, 1e-3, model=robot.model, friction=friction)
+    ctc = make_controller(CONTROLLERS["ctc"].config(), 2, 1e-3, model=robot.model)
+    q, zeros, acc = np.array([0.3, -0.2]), np.zeros(2), np.asarray(a0, dtype=float)
+    return oracle.step(q, zeros, q, zeros, acc) - ctc.step(q, zeros, q, zeros, acc)
+
+
+def test_from_rest_the_predicted_velocity_supplies_the_breakaway_torque():
+    # e = ė = 0, q̇ = 0: a = q̈_d, v⁺ = ½L·a = (1, -2) mm/s ≥ v_reg → fv·v⁺ + fc·sgn(v⁺)
+    extra = _at_rest("predicted", [2.0, -4.0])
+    np.testing.assert_allclose(extra, [3.0 * 1e-3 + 5.0, 4.0 * -2e-3 - 6.0], rtol=0, atol=1e-9)
+    # below v_reg the odd part fades linearly: v⁺ = 0.25 mm/s, v_reg = 1 mm/s → a quarter
+    extra = _at_rest("predicted", [0.5, 0.5])
+    np.testing.assert_allclose(extra, 0.25 * (np.array([3.0, 4.0]) * 2.5e-4 + [5.0, 6.0]),
+                               rtol=0, atol=1e-9)  # fmt: skip
+    # at the sensed q̇ = 0 the law gives nothing (sgn 0 = 0)
+    np.testing.assert_allclose(_at_rest("sensed", [2.0, -4.0]), 0.0, atol=1e-12)
+
+
+def test_on_reversals_the_oracle_reaches_the_frictionless_floor():
+    """Coulomb friction compensated at v⁺: the closed loop is CTC's without friction.
+
+    At the sensed q̇ the PD must build up F_c at each reversal, an error of order
+    F_c / (M·K_P) ≈ 0.1 rad here (F_c = 100 N·m, K_P = 700 1/s²); at v⁺ what is left is
+    CTC's zero-order-hold floor on the same task, plus about one sample per reversal
+    where |v⁺| < v_reg fades the Coulomb term (hence 3 ×, not 1 ×).
+    """
+    from fcc_pin.benchmark.axes import friction_changes
+    from fcc_pin.benchmark.tasks import task_changes
+
+    robot = load_robot("paper-2dof")
+    task = RunConfig().with_(**task_changes("reversal", "paper-2dof", robot, quick=True),
+                             sensing__preset="ideal")  # fmt: skip
+    floor = rms(task.with_(controller__name="ctc"))
+    rough = task.with_(**friction_changes("vc-high"), controller__name="ctc-oracle")
+    predicted = rms(rough)
+    sensed = rms(rough.with_(controller__friction_at="sensed"))
+    assert np.all(predicted < 3.0 * floor), (predicted, floor)
+    assert np.all(sensed > 100.0 * predicted), (sensed, predicted)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fcc_pin.benchmark.tasks import TASKS, task_changes
+from fcc_pin.benchmark.tasks import OFFSET_RAD, TASKS, initial_offset, task_changes
 from fcc_pin.config import RunConfig
 from fcc_pin.errors import ConfigError
 from fcc_pin.loop.simulation import resolve_run
@@ -54,3 +54,20 @@ def test_payload_is_attached_mid_run(robots):
 def test_unknown_task(robots):
     with pytest.raises(ConfigError, match="expected some of sine"):
         task_changes("walk", "paper-2dof", robots["paper-2dof"])
+
+
+@pytest.mark.parametrize("arm", ["paper-2dof", "z1"])
+def test_seeds_start_off_the_reference_within_the_offset_and_the_limits(arm, robots):
+    robot = robots[arm]
+    starts = [np.array(initial_offset(seed, robot)["initial__q"]) for seed in range(3)]
+    home = np.asarray(robot.home)
+    for q0 in starts:
+        assert np.all(np.abs(q0 - home) <= OFFSET_RAD + 1e-15)
+        inside = np.minimum(robot.lower + 1e-3, home) - 1e-15
+        assert np.all(q0 >= inside) and np.all(q0 <= np.maximum(robot.upper - 1e-3, home) + 1e-15)
+    assert not np.array_equal(starts[0], starts[1])  # seeds differ
+    assert np.array_equal(starts[2], np.array(initial_offset(2, robot)["initial__q"]))
+    # every task starts at home: the offset is the start's distance from the reference
+    config = RunConfig().with_(robot__name=arm, **task_changes("sine", arm, robot))
+    q_ref, _, _ = resolve_run(config, robot).trajectory.evaluate(np.zeros(1))
+    np.testing.assert_allclose(q_ref[0], home, atol=1e-12)

@@ -138,8 +138,8 @@ def plugin_path(tmp_path_factory):
 
 def test_registry_lists_plugins_after_builtins(plugin_path):
     names = list(registered())
-    assert names[:6] == ["tdc", "fcc", "ntsm", "ivf", "fls", "ctc"]
-    assert set(names[6:]) == {"jpd", "pypd", "faulty", "nodefault", "missing"}
+    assert names[:7] == ["tdc", "fcc", "ntsm", "ivf", "fls", "ctc", "ctc-oracle"]
+    assert set(names[7:]) == {"jpd", "pypd", "faulty", "nodefault", "missing"}
     assert CONTROLLERS["pypd"].origin == "fccpin_testplugins:PyPD"
     assert CONTROLLERS["pypd"].summary == "Plain-Python joint PD: u = kp e + kd de."
     assert CONTROLLERS["tdc"].origin == ""  # the built-in stays
@@ -212,8 +212,10 @@ def test_compiled_plugin_runs_on_the_batch_engine_bit_for_bit(plugin_path):
     ("mode", "message"),
     [
         ("raise", "step raised RuntimeError: gain table exhausted at sample 3"),
-        ("shape", "step returned shape (3,) at sample 3; expected (2,), one torque per joint "
-                  "(N·m)"),
+        (
+            "shape",
+            "step returned shape (3,) at sample 3; expected (2,), one torque per joint (N·m)",
+        ),
         ("nan", "step returned a non-finite torque [nan, nan] at sample 3 (t = 0.003 s)"),
     ],
 )

@@ -29,8 +29,14 @@ from fcc_pin.controllers import CONTROLLERS
 from fcc_pin.errors import ConfigError
 from fcc_pin.experiments.sweep.sampling import SampleRange, draw_columns
 
-__all__ = ["SEARCH_SPACES", "ParameterRange", "candidates", "check_budget", "search_space",
-           "tunable"]
+__all__ = [
+    "SEARCH_SPACES",
+    "ParameterRange",
+    "candidates",
+    "check_budget",
+    "search_space",
+    "tunable",
+]
 
 
 @dataclass(frozen=True)
@@ -120,7 +126,11 @@ def check_budget(budget: object) -> int:
 
 
 def candidates(
-    controller: str, budget: int, seed: int, defaults: Mapping[str, float]
+    controller: str,
+    budget: int,
+    seed: int,
+    defaults: Mapping[str, float],
+    space: tuple[ParameterRange, ...] | None = None,
 ) -> list[dict[str, float]]:
     """The ``budget`` parameter sets of one controller: its defaults, then LHS draws.
 
@@ -129,6 +139,9 @@ def candidates(
         budget: Parameter sets (≥ 1).
         seed: Seed of the Latin hypercube (the same seed gives the same sets).
         defaults: The controller's default value of every searched key.
+        space: Search these ranges instead of :func:`search_space` of ``controller``
+            (the benchmark's ranges of CTC and its oracle, which ``fcc-pin tune`` keeps
+            untuned).
 
     Returns:
         ``budget`` dicts key → value; the first is ``defaults``.
@@ -137,7 +150,7 @@ def candidates(
         ConfigError: For an unknown controller or a bad budget.
     """
     budget = check_budget(budget)
-    space = search_space(controller)
+    space = search_space(controller) if space is None else space
     if not space:
         raise ConfigError(
             f"tuning controller {controller!r}: it declares no parameter ranges; expected one "
