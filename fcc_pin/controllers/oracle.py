@@ -12,11 +12,12 @@ imports nothing from ``plant``. Everything is evaluated at the *sensed* q and q�
 oracle pays what its sensing costs.
 
 Why at v⁺, the mean velocity over the coming period under the commanded acceleration
-(exact to first order for viscous friction), and not at the sensed q̇: Coulomb friction is set-valued at rest, and F(q, 0) = 0 (sgn 0 = 0)
-supplies no breakaway torque, so at every velocity reversal and at the start of a move
-the PD term has to build up F_c first — an error of about F_c / (M·K_P), which made the
-"exact" law lose to TDE-based laws on the reversal task (measured on the paper's arm,
-``vc-high``, ideal sensing: RMS 0.052 rad at the sensed q̇ against about 10⁻⁵ rad at v⁺).
+(exact to first order for viscous friction), and not at the sensed q̇: Coulomb friction
+is set-valued at rest, and F(q, 0) = 0 (sgn 0 = 0) supplies no breakaway torque, so at
+every velocity reversal and at the start of a move the PD term has to build up F_c
+first — an error of about F_c / (M·K_P), which made the "exact" law lose to TDE-based
+laws on the reversal task (measured on the paper's arm, ``vc-high``, ideal sensing:
+RMS 0.052 rad at the sensed q̇ against about 10⁻⁵ rad at v⁺).
 At v⁺ the law gives the friction of the motion the controller is commanding, so from
 rest it breaks away at once. F_even, F_odd are the parts even and odd in the velocity
 (F(q, ±v⁺) averaged, halved difference); the odd one (Coulomb, Stribeck, viscous) is
