@@ -301,7 +301,7 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
     if not args.quiet:
         _progress(f"benchmark: {n} evaluation runs ({len(selection.controllers)} controllers, "
                   f"budget {selection.budget}) on {args.scheduler or 'local workers'}")  # fmt: skip
-    bar = None if args.quiet else ProgressBar()
+    bar = None if args.quiet else ProgressBar(label="benchmark")
     try:
         result, sentences, paths = benchmark(
             selection, args.out, workers=args.workers, scheduler=args.scheduler,

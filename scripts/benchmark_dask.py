@@ -1,19 +1,24 @@
 """Run ``fcc-pin benchmark`` on a local Dask ``LocalCluster`` and time it.
 
-Usage: ``python scripts/benchmark_dask.py OUT [--workers 2] [benchmark selection flags]``,
-e.g. ``--arms paper-2dof,ur5 --tasks sine,hold --seeds 1 --budget 3 --quick``.
-Prints the wall time and runs per minute; writes the benchmark files into OUT.
+Usage: ``python scripts/benchmark_dask.py OUT [--workers 2] [--cache DIR] [selection flags]``,
+e.g. ``--arms paper-2dof,ur5 --tasks sine,hold --seeds 2 --budget 3 --quick``. Writes the
+benchmark files into OUT plus ``run.json`` (selection, wall time, runs, runs per minute),
+prints the same and the discussion. The tuning and every finished evaluation run are
+cached in ``--cache`` (default ``OUT/cache``), so an interrupted run resumes there.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import time
+from pathlib import Path
 
 from distributed import Client, LocalCluster
 
 from fcc_pin.benchmark import select
 from fcc_pin.benchmark.command import benchmark
+from fcc_pin.experiments.sweep import ProgressBar
 
 
 def main() -> None:
@@ -21,6 +26,7 @@ def main() -> None:
     p = argparse.ArgumentParser()
     p.add_argument("out")
     p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--cache", default=None)
     for flag in ("controllers", "arms", "tasks", "friction", "sensing"):
         p.add_argument(f"--{flag}")
     p.add_argument("--seeds", type=int)
@@ -29,12 +35,23 @@ def main() -> None:
     a = p.parse_args()
     sel = select(controllers=a.controllers, arms=a.arms, tasks=a.tasks, friction=a.friction,
                  sensing=a.sensing, seeds=a.seeds, budget=a.budget, quick=a.quick)  # fmt: skip
+    out = Path(a.out)
+    cache = Path(a.cache) if a.cache else out / "cache"
+    n_eval = len(sel.rows()) * len(sel.controllers)
+    print(f"benchmark on a {a.workers}-worker LocalCluster: {n_eval} evaluation runs, "
+          f"{len(sel.controllers)} controllers, budget {sel.budget}; cache {cache}",
+          flush=True)  # fmt: skip
     started = time.perf_counter()
+    bar = ProgressBar(label="benchmark")
     with LocalCluster(n_workers=a.workers, threads_per_worker=1, processes=True) as cluster, \
             Client(cluster) as client:  # fmt: skip
-        result, sentences, _ = benchmark(sel, a.out, client=client, cache=None)
+        result, sentences, _ = benchmark(sel, out, client=client, cache=cache, progress=bar)
+    bar.close()
     wall = time.perf_counter() - started
     runs = result.timings["tuning_runs"] + result.timings["evaluation_runs"]
+    record = {"selection": sel.to_json(), "workers": a.workers, "wall_s": wall,
+              "runs": runs, "runs_per_min": 60 * runs / wall, "timings": result.timings}  # fmt: skip
+    (out / "run.json").write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
     print(f"{int(runs)} runs ({int(result.timings['tuning_runs'])} tuning) in {wall:.0f} s: "
           f"{60 * runs / wall:.0f} runs/min; timings {result.timings}")  # fmt: skip
     print(*sentences, sep="\n")

@@ -26,6 +26,7 @@ class ProgressBar:
     Attributes:
         initial: Points already done before this run (a resumed sweep), counted in
             done/total but not in the rate.
+        label: The line's first word (``"sweep"``; ``fcc-pin benchmark``: ``"benchmark"``).
     """
 
     def __init__(
@@ -35,8 +36,10 @@ class ProgressBar:
         stream: TextIO | None = None,
         interval: float = 10.0,
         width: int = 24,
+        label: str = "sweep",
     ) -> None:
         self.initial = initial
+        self.label = label
         self.stream = stream if stream is not None else sys.stderr
         self.interval = interval
         self.width = width
@@ -56,7 +59,7 @@ class ProgressBar:
         rate = 60.0 * done / elapsed if elapsed > 0 and done else 0.0
         eta = format_duration(60.0 * (total - done) / rate) if rate else "?"
         return (
-            f"sweep [{bar}] {shown}/{whole} ({100 * fraction:.0f} %) {rate:.0f} runs/min, ETA {eta}"
+            f"{self.label} [{bar}] {shown}/{whole} ({100 * fraction:.0f} %) {rate:.0f} runs/min, ETA {eta}"
         )
 
     def __call__(self, done: int, total: int) -> None:
