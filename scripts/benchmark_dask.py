@@ -49,8 +49,8 @@ def main() -> None:
     bar.close()
     wall = time.perf_counter() - started
     runs = result.timings["tuning_runs"] + result.timings["evaluation_runs"]
-    record = {"selection": sel.to_json(), "workers": a.workers, "wall_s": wall,
-              "runs": runs, "runs_per_min": 60 * runs / wall, "timings": result.timings}  # fmt: skip
+    record = {"selection": sel.to_json(), "workers": a.workers, "wall_s": wall, "runs": runs,
+              "runs_per_min": 60 * runs / wall, "timings": result.timings}  # fmt: skip
     (out / "run.json").write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
     print(f"{int(runs)} runs ({int(result.timings['tuning_runs'])} tuning) in {wall:.0f} s: "
           f"{60 * runs / wall:.0f} runs/min; timings {result.timings}")  # fmt: skip

@@ -138,12 +138,22 @@ def discussion(result: BenchmarkResult, hold: Sequence[HoldPoint] = ()) -> list[
                    f"beats TDC in {100 * s.win_rate:.0f}% of rows, normalised error "
                    f"{s.nerr:.3g}).")  # fmt: skip
     good, total, misses = oracle_check(result.cells)
+    counts: list[dict[str, int]] = [{}, {}, {}]  # by arm, task, friction law
+    for miss in misses:
+        for k, label in enumerate(miss.split(" ")[0].rstrip(":").split("/")[:3]):
+            counts[k][label] = counts[k].get(label, 0) + 1
     if total:
         tail = (": " + "; ".join(misses[:6]) + (" …" if len(misses) > 6 else "")) if misses else "."
         out.append(
             f"The oracle is first or within the seed spread of the first in {good} of "
             f"{total} ideal-sensing rows{tail}"
         )
+        if misses:
+            out.append("The oracle's misses " + "; ".join(
+                f"by {what}: " + ", ".join(f"{k} {n}" for k, n in sorted(
+                    c.items(), key=lambda kv: (-kv[1], kv[0])))
+                for what, c in zip(("arm", "task", "friction law"), counts, strict=True))
+                + ".")  # fmt: skip
     real = [c for c in result.cells if c.controller == "ctc-oracle"]
     ideal = {c.row[:3]: c.nerr for c in real if c.sensing == "ideal"}
     ratios = [

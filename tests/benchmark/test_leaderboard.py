@@ -61,3 +61,18 @@ def test_free_below_needs_every_smaller_eta_free():
     points = [point(2000, 63.0), point(200, 0.5), point(100, 1.5), point(50, 0.1)]
     assert free_below(points, 1.0) == 50  # 200 is below 1 but 100 above it
     assert free_below(points, 100.0) == 2000 and free_below(points, 0.05) is None
+
+
+def test_oracle_misses_are_counted_by_arm_task_and_friction(synthetic):
+    from dataclasses import replace
+
+    # make fcc beat the oracle on the ideal hold row: one miss, named and counted
+    cells = [replace(c, nerr=1e-5) if (c.controller, c.task, c.sensing) == ("fcc", "hold", "ideal")
+             else c for c in synthetic.cells]  # fmt: skip
+    good, total, misses = oracle_check(cells)
+    assert (good, total) == (1, 2) and misses == [
+        "paper-2dof/hold/none/ideal: fcc 1e-05 < oracle 0.00021"
+    ]
+    result = replace(synthetic, cells=cells)
+    text = " ".join(discussion(result))
+    assert "by arm: paper-2dof 1; by task: hold 1; by friction law: none 1." in text

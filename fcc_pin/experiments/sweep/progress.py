@@ -59,7 +59,8 @@ class ProgressBar:
         rate = 60.0 * done / elapsed if elapsed > 0 and done else 0.0
         eta = format_duration(60.0 * (total - done) / rate) if rate else "?"
         return (
-            f"{self.label} [{bar}] {shown}/{whole} ({100 * fraction:.0f} %) {rate:.0f} runs/min, ETA {eta}"
+            f"{self.label} [{bar}] {shown}/{whole} ({100 * fraction:.0f} %) "
+            f"{rate:.0f} runs/min, ETA {eta}"
         )
 
     def __call__(self, done: int, total: int) -> None:
