@@ -74,6 +74,7 @@ API_PAGES: tuple[tuple[str, str, str], ...] = (
     ("sweep", "fcc_pin.experiments.sweep", "Sweeps"),
     ("stability", "fcc_pin.experiments.stability", "Stability boundaries"),
     ("studies", "fcc_pin.experiments.studies", "Open-choice studies"),
+    ("benchmark", "fcc_pin.benchmark", "The benchmark"),
     ("report", "fcc_pin.report", "The report"),
     ("viz", "fcc_pin.viz", "Visualisation"),
 )

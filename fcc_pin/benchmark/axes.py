@@ -79,11 +79,12 @@ ORACLE = "ctc-oracle"
 QUICK: dict[str, tuple[str, ...]] = {
     "arms": ("paper-2dof", "ur5"),
     "tasks": ("sine", "hold", "reversal"),
-    "friction": ("vc-high",),
+    "friction": ("none", "vc-high"),
     "sensing": SENSINGS,
 }
-"""The ``--quick`` suite: one friction law, one seed, half-length runs (see
-:mod:`~fcc_pin.benchmark.tasks`), budget 3 and one tuning case (≤ 5 min on 2 cores)."""
+"""The ``--quick`` suite: no friction (where FCC at η = 2000 chatters on the hold) and
+``vc-high``, one seed, half-length runs (see :mod:`~fcc_pin.benchmark.tasks`), budget 3
+and one tuning case (≤ 5 min on 2 cores)."""
 
 
 def controller_names(variants: bool = True) -> tuple[str, ...]:
