@@ -26,7 +26,8 @@ def test_refusals(args, text, capsys, tmp_path):
 def test_small_run_writes_every_file_and_caches_the_tuning(tmp_path, capsys):
     out, cache = tmp_path / "out", tmp_path / "cache"
     args = ["benchmark", "--quick", "--controllers", "tdc,ctc-oracle", "--arms", "paper-2dof",
-            "--tasks", "sine", "--sensing", "ideal", "--budget", "2", "--workers", "1",
+            "--tasks", "sine", "--friction", "vc-high", "--sensing", "ideal", "--budget", "2",
+            "--workers", "1",
             "--out", str(out), "--cache", str(cache), "--quiet"]  # fmt: skip
     assert main(args) == 0
     rows = list(csv.DictReader(open(out / "leaderboard.csv", encoding="utf-8")))

@@ -105,7 +105,8 @@ def test_declared_range_is_searched_with_the_same_budget(plugins):
 def test_plugin_rows_in_the_leaderboard_and_a_broken_one_fails_alone(plugins, tmp_path):
     out = tmp_path / "out"
     args = ["benchmark", "--quick", "--controllers", "tdc,benchpd,broken", "--arms",
-            "paper-2dof", "--tasks", "sine", "--sensing", "ideal", "--budget", "2",
+            "paper-2dof", "--tasks", "sine", "--friction", "vc-high", "--sensing", "ideal",
+            "--budget", "2",
             "--workers", "1", "--no-cache", "--out", str(out), "--quiet"]  # fmt: skip
     assert main(args) == 0
     board = {r["controller"]: r for r in csv.DictReader(open(out / "leaderboard.csv"))}
