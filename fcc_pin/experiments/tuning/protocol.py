@@ -284,6 +284,7 @@ class TunedController:
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> TunedController:
         """Rebuild from :meth:`to_json`."""
+
         def num(x: Any, missing: float) -> float:
             return missing if x is None else float(x)
 
