@@ -145,13 +145,18 @@ def _standing_cells(s: Standing) -> list[str]:
 def markdown(result: BenchmarkResult, discussion: Sequence[str] = (), figures: str = "") -> str:
     """The leaderboard as Markdown (``figures``: path prefix of the PNGs, "" for none)."""
     sel = result.selection
+    records = [v for v in result.tuning.values() if isinstance(v, dict)]
+    cached = sum(bool(v.get("cached")) for v in records)
+    read = f"; the tuning of {cached} of {len(records)} (arm, sensing) pairs read from the cache" \
+        if cached else ""  # fmt: skip
+    axes = "; ".join(f"{name} {', '.join(values)}" for name, values in (
+        ("controllers", sel.controllers), ("arms", sel.arms), ("tasks", sel.tasks),
+        ("friction", sel.friction), ("sensing", sel.sensing)))  # fmt: skip
+    tuning_runs = int(result.timings.get("tuning_runs", 0))
     lines = [
         "# Friction-compensation benchmark", "",
-        f"{len(result.outcomes)} evaluation runs ({int(result.timings.get('tuning_runs', 0))} "
-        f"tuning runs): controllers {', '.join(sel.controllers)}; arms {', '.join(sel.arms)}; "
-        f"tasks {', '.join(sel.tasks)}; friction {', '.join(sel.friction)}; sensing "
-        f"{', '.join(sel.sensing)}; {sel.seeds} seed(s); budget {sel.budget}"
-        f"{' (quick)' if sel.quick else ''}.", "",
+        f"{len(result.outcomes)} evaluation runs ({tuning_runs} tuning runs{read}): {axes}; "
+        f"{sel.seeds} seed(s); budget {sel.budget}{' (quick)' if sel.quick else ''}.", "",
         "| " + " | ".join(HEADERS) + " |", "|" + "---|" * len(HEADERS),
     ]  # fmt: skip
     lines += ["| " + " | ".join(_standing_cells(s)) + " |" for s in result.standings]
