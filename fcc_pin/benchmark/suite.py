@@ -112,7 +112,10 @@ def run_resumable(
     keys = [config_hash(c) for c in configs]
     todo = [i for i, k in enumerate(keys) if k not in stored]
     done = len(configs) - len(todo)
+    torn = path.is_file() and not path.read_bytes().endswith(b"\n") and path.stat().st_size
     with open(path, "a", encoding="utf-8") as fh:
+        if torn:  # end the line an interruption cut short, so the next record parses
+            fh.write("\n")
 
         def keep(indices: list[int], outcomes: list[RunOutcome]) -> None:
             for i, outcome in zip(indices, outcomes, strict=True):
