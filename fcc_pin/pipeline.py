@@ -4,6 +4,10 @@
 one output directory atomically (into a staging sibling that replaces ``out`` only when
 everything succeeded; a sweep's directory is resumable instead) and return what they
 computed; the command line only parses its arguments, calls one of these and prints.
+The analysis comes before the report here too: a sweep's figure draws the
+:class:`~fcc_pin.experiments.sweep.aggregate.SweepFindings` computed from its runs, and
+:func:`write_stability_output` writes the stability command's JSON and table itself,
+the report adding only the (η, L) figure.
 
 Example::
 
@@ -21,7 +25,7 @@ import os
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from fcc_pin.config import RunConfig
 from fcc_pin.experiments.output import staged_output
@@ -36,7 +40,10 @@ from fcc_pin.experiments.reproduce import (
 from fcc_pin.experiments.robustness import Robustness
 from fcc_pin.runs import Job, Session
 
-__all__ = ["reproduce", "robustness", "stability", "sweep"]
+if TYPE_CHECKING:
+    from fcc_pin.experiments.stability.boundaries import StabilityReport
+
+__all__ = ["reproduce", "robustness", "stability", "sweep", "write_stability_output"]
 
 Progress = Callable[[str], None]
 """Called with one-line progress messages."""
@@ -51,6 +58,7 @@ def reproduce(
     force: bool = False,
     workers: int | None = None,
     progress: Progress | None = None,
+    retune: bool = False,
 ) -> Reproduction:
     """Reproduce the paper's Section 4 into ``out``: runs, figures, animations, report.
 
@@ -71,9 +79,10 @@ def reproduce(
         force: Replace an existing, non-empty ``out``.
         workers: Worker processes (``None``: one per core; 1: this process only).
         progress: Called with one-line progress messages.
-
-    Returns:
-        The reproduction (metrics and results of every (scenario, controller) run).
+        retune: Rerun the equal-budget tuning (``fcc-pin tune``) and the three verdicts
+            (``fcc-pin verdicts``) on this session, with a progress bar, and write both
+            to the package cache; otherwise the report reads the cache (fast). Either way
+            ``out`` gets a copy, ``verdicts.json``.
 
     Raises:
         OutputExistsError: When ``out`` is not empty and ``force`` is off.
@@ -110,6 +119,13 @@ def reproduce(
             transients = transients_from(base, part["transient"], reproduction)
             check = substep_check.build(base, reproduction, part["sub-step check"])
             timings["paper runs, transients and sub-step check (s)"] = time.perf_counter() - started
+            verdicts = _fair_verdicts(base, session, retune, say)
+            if isinstance(verdicts, str):
+                say(f"three verdicts: {verdicts}")
+            else:
+                (staging / "verdicts.json").write_text(
+                    json.dumps(verdicts.to_json(), indent=1, default=float) + "\n"
+                )
             found = None
             if studies:
                 say("measuring what the paper leaves open (η, integrator, q̈ source, start)")
@@ -122,7 +138,7 @@ def reproduce(
             say("drawing the figures and animations, writing the runs")
             mark = time.perf_counter()
             findings = analyse(reproduction, transients=transients, studies=found,
-                               substep_check=check)  # fmt: skip
+                               substep_check=check, verdicts=verdicts)  # fmt: skip
             jobs = [Job(*job) for job in figure_jobs(findings, staging / "figures")]
             pages = Job(export_results_html, (animation_targets(reproduction, staging),), 1.5)
             outputs = session.start([pages, *jobs])
@@ -146,6 +162,45 @@ def reproduce(
         )
         say(f"wrote {len(figures)} figures, report.md/html, one HTML animation per scenario")
     return reproduction
+
+
+def _fair_verdicts(base: RunConfig, session: Session, retune: bool, say: Progress) -> Any:
+    """The three-verdict data (read from the cache, or rerun), or why there is none.
+
+    Returns:
+        A :class:`~fcc_pin.experiments.tuning.verdicts.VerdictData`, or one line (str)
+        saying why the report has no verdicts (a stale cache, another base setup).
+    """
+    from fcc_pin.errors import ConfigError
+    from fcc_pin.experiments.sweep import ProgressBar
+    from fcc_pin.experiments.tuning import TuningProtocol, load_tuning, run_tuning, save_tuning
+    from fcc_pin.experiments.tuning.protocol import RUN_SECONDS
+    from fcc_pin.experiments.tuning.verdicts import load_verdicts, run_verdicts, save_verdicts
+
+    if not retune:
+        try:
+            return load_verdicts(tuning=load_tuning(base=base))
+        except ConfigError as exc:
+            return str(exc)
+    protocol = TuningProtocol()
+    mark = time.perf_counter()
+    minutes = protocol.n_runs() * RUN_SECONDS / 60 / max(1, session.workers)
+    say(f"retuning: {protocol.n_runs()} runs of the equal-budget protocol, "
+        f"≈ {minutes:.0f} min at ≈ {RUN_SECONDS:g} s a run per worker")  # fmt: skip
+    bar = ProgressBar()
+    try:
+        tuning = run_tuning(protocol, base, session=session, progress=bar)
+    finally:
+        bar.close()
+    say(f"retuned in {time.perf_counter() - mark:.0f} s; running the three verdicts")
+    bar = ProgressBar()
+    try:
+        data = run_verdicts(tuning, session=session, progress=bar)
+    finally:
+        bar.close()
+    for path in (save_tuning(tuning), save_verdicts(data)):
+        say(f"wrote {path}")
+    return data
 
 
 def robustness(
@@ -220,14 +275,14 @@ def sweep(
         ConfigError: For a bad metric, a directory of another sweep, bad options or a
             scheduler that does not answer.
     """
-    from fcc_pin.experiments.sweep import check_metric, run_sweep
+    from fcc_pin.experiments.sweep import check_metric, run_sweep, sweep_findings
     from fcc_pin.report.sweep_figures import write_sweep_figures
 
     check_metric(metric)
     run = run_sweep(spec, config, out, force=force, workers=workers, client=client,
                     scheduler=scheduler, batch_size=batch_size, progress=progress,
                     on_start=on_start)  # fmt: skip
-    return run, write_sweep_figures(run, Path(out) / "figures", metric=metric)
+    return run, write_sweep_figures(sweep_findings(run, metric), Path(out) / "figures")
 
 
 def stability(
@@ -256,10 +311,41 @@ def stability(
         OutputExistsError: When ``out`` is not empty and ``force`` is off (checked
             before any run).
     """
+    from fcc_pin.experiments.output import check_output
     from fcc_pin.experiments.stability import run_stability
-    from fcc_pin.report.stability_figures import check_output, write_stability_output
 
     if out:
         check_output(out, force)  # refuse before minutes of runs, not after
     report = run_stability(config, settings, region=bool(out), progress=progress)
     return report, (write_stability_output(report, out, force) if out else [])
+
+
+def write_stability_output(
+    report: StabilityReport, directory: str | os.PathLike[str], force: bool = False
+) -> list[Path]:
+    """Write ``stability.json``, ``table.txt`` and the region figure atomically.
+
+    Everything goes into a staging directory next to ``directory``, which replaces it
+    only when complete; on any error nothing is left half-written.
+
+    Args:
+        report: The boundaries (and, when run, the (η, L) region) to write.
+        directory: Destination directory.
+        force: Replace an existing non-empty ``directory``.
+
+    Returns:
+        The written paths (inside ``directory``).
+
+    Raises:
+        OutputExistsError: When ``directory`` is not empty and ``force`` is off.
+    """
+    from fcc_pin.experiments.stability.table import format_table
+    from fcc_pin.report.stability_figures import write_region_figure
+
+    names = ["stability.json", "table.txt"]
+    with staged_output(directory, force) as staging:
+        (staging / "stability.json").write_text(json.dumps(report.to_json(), indent=2) + "\n")
+        (staging / "table.txt").write_text(format_table(report) + "\n")
+        if report.region is not None:
+            names.append(write_region_figure(report.region, staging).name)
+    return [Path(directory) / name for name in names]

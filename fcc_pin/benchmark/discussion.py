@@ -21,7 +21,6 @@ from fcc_pin.benchmark.rank import Cell
 from fcc_pin.benchmark.suite import BenchmarkResult
 from fcc_pin.benchmark.tasks import task_changes
 from fcc_pin.config import RunConfig
-from fcc_pin.experiments.tuning.protocol import CHATTER_FACTOR
 from fcc_pin.model.robot import load_robot
 from fcc_pin.runs import Session
 
@@ -43,6 +42,8 @@ HOLD_VARIANTS: tuple[tuple[str, dict[str, float]], ...] = (
     ("theta_max 0.5", {"controller__theta_max": 0.5}),
     ("theta_max 5", {"controller__theta_max": 5.0}),
 )
+TDC_FACTOR = 2.0
+"""A hold within this factor of TDC's mean|Δu| counts as TDC-like."""
 CHATTER_FREE = 1.0
 """mean|Δu| (N·m per sample) below which a hold counts as free of chattering: 1/63 of
 FCC's at η = 2000 (63 N·m), 65 × TDC's (0.015 N·m) on the paper's arm."""
@@ -197,13 +198,13 @@ def hold_sentences(hold: Sequence[HoldPoint]) -> list[str]:
                    f"below η ≈ {above:g}: measured free at η ≤ {eta:g}, not at {above:g}."
                    if above else f"No chattering at any η studied (≤ {eta:g}).")  # fmt: skip
     if tdc is not None:
-        bound = CHATTER_FACTOR * max(tdc.mean_du)
+        bound = TDC_FACTOR * max(tdc.mean_du)
         near = free_below(paper, bound)
-        out.append(f"Within the tuning protocol's bound ({CHATTER_FACTOR:g} × TDC's mean|Δu|, "
+        out.append(f"Within {TDC_FACTOR:g} × TDC's mean|Δu| ("
                    f"{bound:.2g} N·m per sample) only at η ≤ {near:g}; the hold RMS falls "
                    f"with η too ({first.rms:.2g} rad at η = {first.eta:g}, {tdc.rms:.2g} "
                    f"for TDC): on a hold the adaptation only adds error."
-                   if near is not None else f"At no η studied within {CHATTER_FACTOR:g} × "
+                   if near is not None else f"At no η studied within {TDC_FACTOR:g} × "
                    f"TDC's mean|Δu| ({bound:.2g} N·m per sample).")  # fmt: skip
     for p in hold:
         if "," in p.label:

@@ -1,22 +1,30 @@
 """The fair-tuning protocol applied per (arm, sensing), cached so a rerun does not retune.
 
-This is :mod:`fcc_pin.experiments.tuning` generalised to arms and to every benchmarked
-controller, not a second protocol: the same equal budget (each controller's defaults
-plus ``budget − 1`` seeded Latin-hypercube draws over its declared ranges, drawn by the
-same :func:`~fcc_pin.experiments.tuning.space.candidates`), the same judge
-(:func:`~fcc_pin.experiments.tuning.protocol.judge`: mean RMS over joints and cases; no
-divergence, mean|Δu| ≤ 2 × TDC-at-defaults and no more clipping than it, per joint and
+This is :mod:`fcc_pin.experiments.tuning` (protocol version 2) generalised to arms and
+to every benchmarked controller, not a second protocol: the same equal budget and
+two-stage search (:func:`~fcc_pin.experiments.tuning.space.stage_sizes`: the defaults
+plus Latin-hypercube draws over the declared ranges by
+:func:`~fcc_pin.experiments.tuning.space.candidates`, then rounds around the choice so
+far by :func:`~fcc_pin.experiments.tuning.space.local_candidates`), the same judge
+(:func:`~fcc_pin.experiments.tuning.protocol.judge`: the per-case normalised RMS
+against TDC at its defaults under ideal sensing; no divergence, mean|Δu| ≤
+3 × (mean|Δu*| + M̄·mean|ã|) and at most 0.5 % of the samples clipped, per joint and
 case) and the same choice (:func:`~fcc_pin.experiments.tuning.protocol.choose`).
 What changes per arm are the tuning cases, which are never evaluation cases:
 0.8·sin(0.8πt) rad (fitted to the arm), friction ``none`` and ``vc-low``, seed 101
-(the evaluation uses seeds 0, 1, …), 8 s (``quick``: 4 s and ``vc-low`` only).
+(the evaluation uses seeds 0, 1, …), 8 s (``quick``: 4 s and ``vc-low`` only). Each
+case's :class:`~fcc_pin.experiments.tuning.bounds.CaseReference` is built from the arm's
+own TDC run, with u* = RNEA + F along the reference for any friction law
+(:func:`~fcc_pin.benchmark.score.ideal_torque_variation`).
 
 Search spaces: :data:`~fcc_pin.experiments.tuning.space.SEARCH_SPACES` for our
-controllers, :data:`EXTRA_SPACES` for CTC and the oracle (their k1, k2 over TDC's
-ranges), a plugin class's ``tuning`` attribute (``{"kp": ("log", 1, 1e4)}``, read by
-:func:`~fcc_pin.experiments.tuning.space.search_space`); a controller without declared
-ranges keeps its defaults. Variants (``fcc-paper``, ``fcc-leak``) search their base
-controller's space without their fixed keys (``fcc-paper`` fixes both: not tuned).
+controllers, :data:`EXTRA_SPACES` for CTC and the oracle (k1, k2 over the shared error-
+dynamics ranges), a plugin class's ``tuning`` attribute (``{"kp": ("log", 1, 1e4)}``,
+read by :func:`~fcc_pin.experiments.tuning.space.search_space`); a controller without
+declared ranges keeps its defaults. M̄ is searched on the paper's arm only: its range
+(0.02–0.3 kg·m²) is the paper arm's, elsewhere ``mbar = "auto"`` (the arm's own inertia)
+stays. Variants (``fcc-paper``, ``fcc-leak``) search their base controller's space
+without their fixed keys (``fcc-paper`` fixes η and s_max and keeps the paper's gains).
 """
 
 from __future__ import annotations
@@ -30,16 +38,25 @@ from pathlib import Path
 from typing import Any
 
 from fcc_pin.benchmark.axes import VARIANTS, friction_changes
-from fcc_pin.config import RunConfig
+from fcc_pin.config import RunConfig, config_from_dict
+from fcc_pin.experiments.tuning.bounds import CLIP_FRACTION, CaseReference, sensing_noise
 from fcc_pin.experiments.tuning.protocol import (
     CHATTER_FACTOR,
     PROTOCOL_VERSION,
     REFERENCE,
+    Candidate,
     choose,
     judge,
 )
-from fcc_pin.experiments.tuning.space import SEARCH_SPACES, ParameterRange, candidates
+from fcc_pin.experiments.tuning.space import (
+    ERROR_DYNAMICS,
+    ParameterRange,
+    candidates,
+    local_candidates,
+    stage_sizes,
+)
 from fcc_pin.experiments.tuning.space import search_space as protocol_space
+from fcc_pin.loop.simulation import PAPER_MBAR
 from fcc_pin.runs import RunOutcome, Session
 
 __all__ = ["DEFAULT_CACHE", "EXTRA_SPACES", "TUNING_FRICTION", "search_space", "tune_suite"]
@@ -51,10 +68,12 @@ TUNING_FRICTION: tuple[str, ...] = ("none", "vc-low")
 """The tuning cases' friction laws (``quick``: ``vc-low`` only)."""
 TUNING_SEED = 101
 EXTRA_SPACES: dict[str, tuple[ParameterRange, ...]] = {
-    "ctc": SEARCH_SPACES["tdc"],
-    "ctc-oracle": SEARCH_SPACES["tdc"],
+    "ctc": ERROR_DYNAMICS,
+    "ctc-oracle": ERROR_DYNAMICS,
 }
-"""CTC and the oracle tune the error-dynamics gains k1, k2 over TDC's ranges."""
+"""CTC and the oracle tune the error-dynamics gains k1, k2 over the shared ranges."""
+MBAR_ARMS: frozenset[str] = frozenset({"paper-2dof"})
+"""The arms on which M̄ is searched (its range is the paper arm's)."""
 
 
 def base_controller(row: str) -> tuple[str, dict[str, Any]]:
@@ -62,36 +81,45 @@ def base_controller(row: str) -> tuple[str, dict[str, Any]]:
     return VARIANTS.get(row, (row, {}))
 
 
-def search_space(row: str) -> tuple[ParameterRange, ...]:
-    """The declared parameter ranges of a benchmark row (empty: nothing to tune).
+def search_space(row: str, arm: str | None = None) -> tuple[ParameterRange, ...]:
+    """The declared parameter ranges of a benchmark row on ``arm`` (empty: not tuned).
 
     The protocol's :func:`~fcc_pin.experiments.tuning.space.search_space` (built-ins and
-    a plugin's declared ``tuning``), plus :data:`EXTRA_SPACES` for CTC and the oracle.
+    a plugin's declared ``tuning``), plus :data:`EXTRA_SPACES` for CTC and the oracle,
+    without the variant's fixed keys and, on an arm not in :data:`MBAR_ARMS`, without M̄
+    (``arm = None``: as on the paper's arm).
     """
     name, fixed = base_controller(row)
     space = EXTRA_SPACES[name] if name in EXTRA_SPACES else protocol_space(name)
-    return tuple(r for r in space if r.key not in fixed)
+    drop = set(fixed) | ({"mbar"} if arm is not None and arm not in MBAR_ARMS else set())
+    return tuple(r for r in space if r.key not in drop)
 
 
-def defaults_of(row: str) -> dict[str, float]:
-    """The default value of every searched key of ``row`` (a scalar per key)."""
+def defaults_of(row: str, arm: str | None = None) -> dict[str, float]:
+    """The default value of every searched key of ``row`` on ``arm`` (a scalar per key)."""
     from fcc_pin.controllers import CONTROLLERS
 
     name, _ = base_controller(row)
     config = CONTROLLERS[name].config()
     out = {}
-    for r in search_space(row):
+    for r in search_space(row, arm):
         value = getattr(config, r.key)
-        out[r.key] = float(value if not isinstance(value, (tuple, list)) else value[0])
+        value = value[0] if isinstance(value, (tuple, list)) else value
+        out[r.key] = PAPER_MBAR if r.key == "mbar" and value == "auto" else float(value)
     return out
 
 
-def draws(row: str, budget: int, seed: int = 0) -> list[dict[str, float]]:
-    """``budget`` parameter sets of ``row``: its defaults, then the protocol's LHS draws."""
-    space = search_space(row)
+def draws(row: str, budget: int, seed: int = 0, arm: str | None = None) -> list[dict[str, float]]:
+    """Stage 1 of the search of ``row``: its defaults, then the protocol's LHS draws.
+
+    ``budget`` is the whole budget; stage 1 has the first of
+    :func:`~fcc_pin.experiments.tuning.space.stage_sizes`.
+    """
+    space = search_space(row, arm)
     if budget <= 1 or not space:
-        return [defaults_of(row)]
-    return candidates(row, budget, seed, defaults_of(row), space=space)
+        return [defaults_of(row, arm)]
+    first = stage_sizes(budget)[0]
+    return candidates(row, first, seed, defaults_of(row, arm), space=space)
 
 
 def row_changes(row: str, params: Mapping[str, float]) -> dict[str, Any]:
@@ -112,16 +140,50 @@ def tuning_cases(quick: bool) -> list[dict[str, Any]]:
             for f in (TUNING_FRICTION[1:] if quick else TUNING_FRICTION)]  # fmt: skip
 
 
-def cache_key(arm_changes: Mapping[str, Any], sensing: str, rows: Sequence[str],
+def cache_key(arm: str, arm_changes: Mapping[str, Any], sensing: str, rows: Sequence[str],
               budget: int, quick: bool) -> str:  # fmt: skip
     """SHA-256 (16 hex digits) of everything a tuning result depends on."""
     doc = {
         "version": PROTOCOL_VERSION, "arm": dict(arm_changes), "sensing": sensing,
         "rows": sorted(rows), "budget": budget, "quick": quick, "cases": tuning_cases(quick),
-        "spaces": {r: [asdict(p) for p in search_space(r)] for r in sorted(rows)},
+        "spaces": {r: [asdict(p) for p in search_space(r, arm)] for r in sorted(rows)},
         "variants": {k: [v[0], v[1]] for k, v in VARIANTS.items()},
     }  # fmt: skip
     return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
+def case_references(
+    arm: str, arm_changes: Mapping[str, Any], sensings: Sequence[str], quick: bool,
+    outcomes: Sequence[RunOutcome],
+) -> list[CaseReference]:  # fmt: skip
+    """One :class:`~fcc_pin.experiments.tuning.bounds.CaseReference` per tuning case of ``arm``.
+
+    From the case's run of TDC at its defaults under ideal sensing: its RMS, mean|Δu*|
+    of u* = RNEA + F along the resolved reference over its window, the sensing noise
+    mean|ã| of every preset and the clipping limit (0.5 % of the case's samples).
+
+    Raises:
+        ConfigError: When a reference run has no metrics.
+    """
+    from fcc_pin.benchmark.score import ideal_torque_variation
+    from fcc_pin.errors import ConfigError
+    from fcc_pin.model.robot import load_robot
+
+    robot = load_robot(arm)
+    refs = []
+    for case, outcome in zip(tuning_cases(quick), outcomes, strict=True):
+        if outcome.metrics is None:
+            raise ConfigError(f"benchmark tuning on {arm}: the TDC reference run of a case "
+                              f"has no metrics: {outcome.text}")  # fmt: skip
+        config = config_from_dict(outcome.config)
+        du = ideal_torque_variation(config, robot, outcome.metrics.window)
+        noise = {s: sensing_noise(RunConfig().with_(**arm_changes, sensing__preset=s, **case,
+                                                    controller__name=REFERENCE))
+                 for s in sensings}  # fmt: skip
+        limit = int(CLIP_FRACTION * round(config.sim.duration / config.sim.period))
+        refs.append(CaseReference(tuple(outcome.metrics.RMS), tuple(float(x) for x in du),
+                                  noise, limit))  # fmt: skip
+    return refs
 
 
 def tune_suite(
@@ -137,31 +199,34 @@ def tune_suite(
 ) -> tuple[dict[tuple[str, str], dict[str, dict[str, float]]], dict[str, Any]]:
     """Tune every row on every (arm, sensing) with the same budget; cached.
 
+    The runs go to ``session`` stage by stage, every (arm, sensing, row) of a stage in
+    one call: the TDC reference runs, stage 1, then each round of stage 2.
+
     Args:
         arms: Arm name → its typed config changes.
         sensings: Sensing presets.
         rows: Benchmark controller rows.
         budget: Parameter sets per row and (arm, sensing); 0 → every row's defaults.
-        session: Where the runs go (all in one call).
+        session: Where the runs go.
         quick: Use the quick tuning cases.
         cache: Directory of cached results (``None``: no cache).
         progress: ``progress(done, total)`` in runs.
 
     Returns:
         ``(params, info)``: ``params[(arm, sensing)][row]`` and per (arm, sensing) the
-        tuning record (feasible, score, why, cached) for results.jsonl.
+        tuning record (feasible, score, why, cached) for tuning.json.
     """
     params: dict[tuple[str, str], dict[str, dict[str, float]]] = {}
     info: dict[str, Any] = {}
     if budget == 0:
         for arm in arms:
             for s in sensings:
-                params[(arm, s)] = {r: defaults_of(r) for r in rows}
+                params[(arm, s)] = {r: defaults_of(r, arm) for r in rows}
         return params, {"budget": 0}
     todo: list[tuple[str, str, str]] = []
     for arm, changes in arms.items():
         for s in sensings:
-            key = cache_key(changes, s, rows, budget, quick)
+            key = cache_key(arm, changes, s, rows, budget, quick)
             path = None if cache is None else cache / f"{arm}-{s}-{key}.json"
             if path is not None and path.is_file():
                 data = json.loads(path.read_text(encoding="utf-8"))
@@ -169,39 +234,66 @@ def tune_suite(
                 info[f"{arm}/{s}"] = {**data["info"], "cached": True}
             else:
                 todo.append((arm, s, key))
-    jobs: list[tuple[str, str, str, dict[str, float]]] = []
-    for arm, s, _ in todo:
-        if REFERENCE not in rows:
-            jobs.append((arm, s, REFERENCE, defaults_of(REFERENCE)))
-        for row in rows:
-            if search_space(row):  # a row without ranges runs at its defaults, untuned
-                jobs.extend((arm, s, row, p) for p in draws(row, budget))
+    if not todo:
+        return params, info
     cases = tuning_cases(quick)
     base = RunConfig()
-    configs = [base.with_(**arms[a], sensing__preset=s, **case, **row_changes(r, p))
-               for a, s, r, p in jobs for case in cases]  # fmt: skip
-    outcomes: list[RunOutcome] = session.run(configs, progress=progress) if configs else []
-    n = len(cases)
+    first, *rounds = stage_sizes(budget)
+    tuned_rows = [r for r in rows if search_space(r)]  # the others run at their defaults
+    pending = sorted({a for a, _, _ in todo})
+    per_set = len(cases)
+    total = per_set * (len(pending) + len(todo) * len(tuned_rows) * budget)
+    done = [0]
+
+    def tick(k: int, _n: int) -> None:
+        if progress is not None:
+            progress(done[0] + k, total)
+
+    def run(configs: list[RunConfig]) -> list[RunOutcome]:
+        outcomes = session.run(configs, progress=tick) if configs else []
+        done[0] += len(configs)
+        return outcomes
+
+    ref_runs = run([base.with_(**arms[a], sensing__preset="ideal", **case,
+                               controller__name=REFERENCE)
+                    for a in pending for case in cases])  # fmt: skip
+    references = {a: case_references(a, arms[a], sensings, quick,
+                                     ref_runs[i * per_set:(i + 1) * per_set])
+                  for i, a in enumerate(pending)}  # fmt: skip
+    judged: dict[tuple[str, str, str], list[Candidate]] = {}
+
+    def stage(sets: Mapping[tuple[str, str, str], Sequence[dict[str, float]]]) -> None:
+        jobs = [(key, p) for key, ps in sets.items() for p in ps]
+        outcomes = run([base.with_(**arms[a], sensing__preset=s, **case, **row_changes(r, p))
+                        for (a, s, r), p in jobs for case in cases])  # fmt: skip
+        for k, ((a, s, r), p) in enumerate(jobs):
+            cand = judge(p, outcomes[k * per_set:(k + 1) * per_set], references[a], s,
+                         CHATTER_FACTOR)  # fmt: skip
+            judged.setdefault((a, s, r), []).append(cand)
+
+    stage({(a, s, r): candidates(r, first, 0, defaults_of(r, a), space=search_space(r, a))
+           for a, s, _ in todo for r in tuned_rows})  # fmt: skip
+    for i, size in enumerate(rounds):
+        stage({(a, s, r): local_candidates(r, size, 1 + i, choose(r, s, judged[(a, s, r)]).params,
+                                           space=search_space(r, a))
+               for a, s, _ in todo for r in tuned_rows})  # fmt: skip
     for arm, s, key in todo:
-        mine = [(r, p, outcomes[k * n:(k + 1) * n]) for k, (a, ss, r, p) in enumerate(jobs)
-                if a == arm and ss == s]  # fmt: skip
-        reference = next(o for r, p, o in mine if r == REFERENCE and p == defaults_of(REFERENCE))
         chosen, record = {}, {}
         for row in rows:
-            if not search_space(row):
-                chosen[row] = defaults_of(row)
+            if row not in tuned_rows:
+                chosen[row] = defaults_of(row, arm)
                 record[row] = {"feasible": None, "why": "no parameter ranges: its defaults",
                                "score": None, "params": chosen[row]}  # fmt: skip
                 continue
-            cands = [judge(p, o, reference, CHATTER_FACTOR) for r, p, o in mine if r == row]
-            tuned = choose(row, s, cands)
+            tuned = choose(row, s, judged[(arm, s, row)])
             chosen[row] = tuned.params
             best = tuned.chosen
             record[row] = {"feasible": tuned.feasible, "why": best.why,
                            "score": best.score if math.isfinite(best.score) else None,
                            "params": tuned.params}  # fmt: skip
         params[(arm, s)] = chosen
-        info[f"{arm}/{s}"] = {"rows": record, "cached": False, "key": key}
+        info[f"{arm}/{s}"] = {"rows": record, "cached": False, "key": key,
+                              "references": [r.to_json() for r in references[arm]]}  # fmt: skip
         if cache is not None:
             cache.mkdir(parents=True, exist_ok=True)
             (cache / f"{arm}-{s}-{key}.json").write_text(

@@ -50,7 +50,7 @@ def test_oracle_check_and_discussion(synthetic):
     assert "Best mean rank: ctc-oracle" in text and "2 of 2 ideal-sensing rows" in text
     # < 1 N·m per sample at 100 and 10, not at 300; within 2 × TDC's 0.015 only at 10
     assert "disappears below η ≈ 300: measured free at η ≤ 100, not at 300" in text
-    assert "(2 × TDC's mean|Δu|, 0.03 N·m per sample) only at η ≤ 10" in text
+    assert "Within 2 × TDC's mean|Δu| (0.03 N·m per sample) only at η ≤ 10" in text
     assert "fcc 2" in text and "leakage 1/s: mean|Δu| 0.5 N·m per sample" in text
 
 

@@ -23,6 +23,7 @@ from fcc_pin.cli import main
 from fcc_pin.config import config_from_dict
 from fcc_pin.controllers import CONTROLLERS, plugin_errors, reload_plugins
 from fcc_pin.errors import FccPinWarning
+from fcc_pin.experiments.tuning.space import stage_sizes
 from fcc_pin.runs import compute_metrics
 
 SOURCE = textwrap.dedent('''
@@ -95,8 +96,8 @@ def test_plugins_join_the_default_suite_and_a_collision_is_refused(plugins):
 def test_declared_range_is_searched_with_the_same_budget(plugins):
     (kp,) = search_space("benchpd")
     assert (kp.key, kp.lo, kp.hi, kp.log) == ("kp", 100.0, 3000.0, True)
-    sets = draws("benchpd", 4)
-    assert sets[0] == {"kp": 400.0} and len(sets) == 4 == len(draws("tdc", 4))
+    sets = draws("benchpd", 4)  # stage 1 of the protocol's search: ceil(4 / 2) sets
+    assert sets[0] == {"kp": 400.0} and len(sets) == stage_sizes(4)[0] == len(draws("tdc", 4))
     assert all(100.0 <= s["kp"] <= 3000.0 for s in sets[1:])
     assert draws("broken", 4) == [{}]  # no declared ranges: its defaults only
 

@@ -10,24 +10,29 @@ This module is the report's one window on the experiments: besides the finding t
 names the typed results a :class:`Findings` carries (:class:`Reproduction`,
 :class:`Transients`, :class:`Studies`, …, for the figures' time series and the tables'
 per-run metrics) and the published numbers and fixed definitions rendered next to ours.
+The figures of the other commands find their inputs here too: the stability analysis's
+(η, L) :class:`Region` and a sweep's :class:`SweepFindings` (its points with the seeds
+aggregated, computed by :func:`~fcc_pin.experiments.sweep.aggregate.sweep_findings`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from fcc_pin.experiments.metrics import Metrics
+from fcc_pin.experiments.metrics import Metrics, window_slice
 from fcc_pin.experiments.paper import PAPER, SCENARIOS, VARIANTS
 from fcc_pin.experiments.reproduce import Reproduction
 from fcc_pin.experiments.robustness import Robustness
+from fcc_pin.experiments.stability.region import Region
 from fcc_pin.experiments.studies import Studies
 from fcc_pin.experiments.studies.common import N_JOINTS, PAPER_IMPROVEMENT, SCENARIO_LEVELS
 from fcc_pin.experiments.studies.study import Study
 from fcc_pin.experiments.substep_check import SubstepCheck
+from fcc_pin.experiments.sweep.aggregate import SweepFindings
 from fcc_pin.experiments.tde_error import TdeError
 from fcc_pin.experiments.transient import (
     BAND_RAD,
@@ -53,7 +58,9 @@ __all__ = [
     "SCENARIO_LEVELS",
     "SMOOTH_TV_LIMIT",
     "VARIANTS",
+    "CLOSE_PP",
     "Claim",
+    "ClaimSentence",
     "Criterion",
     "Findings",
     "InputSmoothness",
@@ -70,6 +77,13 @@ __all__ = [
     "Transients",
     "VarArgument",
     "VarReading",
+    "FairVerdict",
+    "FairVerdicts",
+    "claim_sentences",
+    "window_slice",
+    # the typed results of fcc-pin stability and fcc-pin sweep that their figures draw
+    "Region",
+    "SweepFindings",
 ]
 
 PAPER_TRIO: tuple[str, ...] = ("tdc", "ntsm", "fcc")
@@ -80,6 +94,9 @@ SMOOTH_TV_LIMIT = 2.0
 
 PEAK_LIMIT = 1.1
 """An input is constrained when max|u| ≤ this × the ideal torque's and nothing is clipped."""
+
+CLOSE_PP = 5.0
+"""A published percentage is reproduced when ours is within this many percentage points."""
 
 PAPER_SAMPLES = 20_000
 """The paper's sample count (§4.4), an upper bound on the samples of its metrics window."""
@@ -102,6 +119,114 @@ class Claim:
     quote: str
     measured: str
     holds: bool | None
+
+
+@dataclass(frozen=True)
+class ClaimSentence:
+    """One quoted sentence of the paper: the unit the report counts claims in.
+
+    Consecutive :class:`Claim` rows with the same section and quote are the sub-parts
+    of one sentence (e.g. one row per joint or per start).
+
+    Attributes:
+        number: Its position in the claims table, from 1.
+        where: The paper's section.
+        quote: The paper's words.
+        parts: Its sub-parts, in table order.
+    """
+
+    number: int
+    where: str
+    quote: str
+    parts: tuple[Claim, ...]
+
+    @property
+    def holds(self) -> bool | None:
+        """``None`` when no sub-part could be tested, else whether every tested one holds."""
+        tested = [c.holds for c in self.parts if c.holds is not None]
+        return all(tested) if tested else None
+
+
+def claim_sentences(claims: tuple[Claim, ...]) -> tuple[ClaimSentence, ...]:
+    """Group consecutive rows with the same section and quote into numbered sentences."""
+    groups: list[list[Claim]] = []
+    for c in claims:
+        if groups and (groups[-1][0].where, groups[-1][0].quote) == (c.where, c.quote):
+            groups[-1].append(c)
+        else:
+            groups.append([c])
+    return tuple(
+        ClaimSentence(i + 1, g[0].where, g[0].quote, tuple(g)) for i, g in enumerate(groups)
+    )
+
+
+@dataclass(frozen=True)
+class FairVerdict:
+    """One controller-comparison claim judged under each verdict condition.
+
+    Attributes:
+        number: Its row in the claims table (``"13"``, ``"7b"``).
+        where: The paper's section.
+        claim: The claim in our words (the claims table's).
+        holds: The verdict per condition (:attr:`FairVerdicts.conditions` order).
+        measured: What was measured per condition (the claims table's text).
+    """
+
+    number: str
+    where: str
+    claim: str
+    holds: tuple[bool | None, ...]
+    measured: tuple[str, ...]
+
+    def change(self, conditions: tuple[str, ...]) -> str:
+        """``"none"``, ``"tuning"``, ``"sensing"`` or ``"tuning and sensing"``.
+
+        Tuning: the verdict with the paper's parameters differs from the one with equal
+        tuning under ideal sensing; sensing: equal tuning's verdict differs between ideal
+        and realistic sensing. A verdict that could not be tested changes nothing.
+        """
+        by = dict(zip(conditions, self.holds, strict=True))
+
+        def differ(a: str, b: str) -> bool:
+            return by.get(a) is not None and by.get(b) is not None and by[a] != by[b]
+
+        parts = [w for w, (a, b) in (("tuning", ("paper", "tuned-ideal")),
+                                     ("sensing", ("tuned-ideal", "tuned-realistic")))
+                 if differ(a, b)]  # fmt: skip
+        return " and ".join(parts) or "none"
+
+
+@dataclass(frozen=True)
+class FairVerdicts:
+    """The three verdicts of every controller-comparison claim and what they rest on.
+
+    Attributes:
+        conditions: The condition keys (``paper``, ``tuned-ideal``, ``tuned-realistic``).
+        labels: Their labels, same order.
+        rows: One :class:`FairVerdict` per claim, in the claims table's order.
+        parameters: ``(condition, controller, parameters, note)`` per evaluated
+            controller; ``note`` holds the tuning's feasibility and scores (``{}`` for
+            the paper's condition).
+        runs: ``(condition, scenario, controller, mean RMS (rad) or None, mean|Δu| per
+            joint (N·m per sample), clipped samples, status)`` of the runs from the
+            reference start.
+        protocol: The tuning protocol's rules and per-case references (plain data).
+        delay: The delayed TDE loop at the paper's M̄ (plain data) or ``None``.
+        config_hash: The tuning's configuration hash.
+    """
+
+    conditions: tuple[str, ...]
+    labels: tuple[str, ...]
+    rows: tuple[FairVerdict, ...]
+    parameters: tuple[tuple[str, str, dict[str, float], dict[str, Any]], ...]
+    runs: tuple[tuple[str, str, str, float | None, tuple[float, ...], int, str], ...]
+    protocol: dict[str, Any]
+    delay: dict[str, Any] | None
+    config_hash: str
+
+    def changed(self) -> tuple[FairVerdict, ...]:
+        """The rows whose verdict changes with tuning or sensing."""
+        return tuple(r for r in self.rows if r.change(self.conditions) != "none")
 
 
 @dataclass(frozen=True)
@@ -246,6 +371,9 @@ class VarArgument:
             (its metrics and its series).
         ours_mav_in_sd: Our MAV over the window in σ.
         ours_max_in_sd: Our max |e| over the whole run in σ.
+        rest_max_over_rms: Over FCC's runs started at rest (every scenario and joint),
+            the smallest and largest max |e| over the whole run in units of the last
+            cycle's RMS; ``None`` without transient runs.
     """
 
     var_tdc: float
@@ -262,6 +390,7 @@ class VarArgument:
     ours_sd: float | None = None
     ours_mav_in_sd: float | None = None
     ours_max_in_sd: float | None = None
+    rest_max_over_rms: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -275,7 +404,8 @@ class Findings:
         model_check: The model check; ``None`` when not run.
         substep_check: The sub-step check; ``None`` when not run.
         timings: Wall times (label → s) the header states.
-        claims: The paper's claims, in the paper's order.
+        claims: The paper's claims, in the paper's order, one row per sub-part; the
+            report counts them per quoted sentence (:attr:`sentences`).
         criteria: Our reproduction criteria.
         comparison: Every number the paper publishes next to ours.
         orderings: ``orderings[scenario][field]``: controllers by mean ``field`` over the
@@ -304,6 +434,11 @@ class Findings:
         transient_samples: ``transient_samples[(start, scenario, controller)]``: the
             logged samples of the first two reference cycles, drawn in the transient
             figures.
+        verdicts: The three verdicts of each controller-comparison claim (paper's
+            parameters / equal tuning, ideal / equal tuning, realistic) with the tuned
+            parameters, judged on the cached or rerun evaluation runs by the claims
+            table's own functions; ``None`` when not available.
+        verdicts_missing: Why ``verdicts`` is ``None`` (one line; ``""`` otherwise).
     """
 
     reproduction: Reproduction
@@ -333,6 +468,8 @@ class Findings:
     cycle_rms: Mapping[tuple[str, str, str], np.ndarray]
     first_cycle_ratio: Mapping[tuple[str, str, str], float | None]
     transient_samples: Mapping[tuple[str, str, str], int]
+    verdicts: FairVerdicts | None = None
+    verdicts_missing: str = ""
 
     @property
     def tested_claims(self) -> tuple[Claim, ...]:
@@ -343,6 +480,21 @@ class Findings:
     def holding_claims(self) -> int:
         """How many tested claims hold."""
         return sum(1 for c in self.tested_claims if c.holds)
+
+    @property
+    def sentences(self) -> tuple[ClaimSentence, ...]:
+        """The claims counted one way: one per quoted sentence, its rows the sub-parts."""
+        return claim_sentences(self.claims)
+
+    @property
+    def tested_sentences(self) -> tuple[ClaimSentence, ...]:
+        """The sentences with at least one tested sub-part."""
+        return tuple(s for s in self.sentences if s.holds is not None)
+
+    @property
+    def holding_sentences(self) -> int:
+        """How many tested sentences hold (every tested sub-part holds)."""
+        return sum(1 for s in self.tested_sentences if s.holds)
 
     @property
     def tested_criteria(self) -> tuple[Criterion, ...]:
