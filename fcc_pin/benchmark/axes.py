@@ -60,12 +60,13 @@ SENSINGS: tuple[str, ...] = ("ideal", "realistic")
 """The sensing presets (:data:`fcc_pin.presets.SENSING_PRESETS`)."""
 
 VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
-    "fcc-paper": ("fcc", {"eta": 2000.0, "s_max": 0.2}),
+    "fcc-paper": ("fcc", {"eta": 2000.0, "s_max": 0.2, "k1": 10.0, "k2": 70.0, "mbar": "auto"}),
     "fcc-leak": ("fcc", {"leakage": 1.0}),
 }
 """Extra rows: name → (registered controller, fixed keys); a fixed key is not tuned.
 
-``fcc-paper`` is FCC at the paper's η = 2000 1/s² and s_max = 0.2 rad/s, untuned (its
+``fcc-paper`` is FCC at the paper's η = 2000 1/s², s_max = 0.2 rad/s, k1 = 10, k2 = 70
+1/s and M̄ = "auto" (0.15 kg·m² on the paper's arm), untuned (its
 chattering on the hold task is the issue's finding; the tuned ``fcc`` row may pick a
 smaller η). ``fcc-leak`` (on request only: ``--controllers fcc-leak,…``) is FCC with
 σ-modification σ = 1 /s: the hold study (:mod:`~fcc_pin.benchmark.discussion`) measured

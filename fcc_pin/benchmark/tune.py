@@ -24,7 +24,7 @@ read by :func:`~fcc_pin.experiments.tuning.space.search_space`); a controller wi
 declared ranges keeps its defaults. M̄ is searched on the paper's arm only: its range
 (0.02–0.3 kg·m²) is the paper arm's, elsewhere ``mbar = "auto"`` (the arm's own inertia)
 stays. Variants (``fcc-paper``, ``fcc-leak``) search their base controller's space
-without their fixed keys (``fcc-paper`` fixes η and s_max and keeps the paper's gains).
+without their fixed keys (``fcc-paper`` fixes all five of FCC's: not tuned).
 """
 
 from __future__ import annotations
@@ -126,7 +126,7 @@ def row_changes(row: str, params: Mapping[str, float]) -> dict[str, Any]:
     """Typed ``controller__*`` changes of a benchmark row with parameters ``params``."""
     name, fixed = base_controller(row)
     changes: dict[str, Any] = {"controller__name": name}
-    changes.update({f"controller__{k}": v for k, v in fixed.items()})
+    changes.update({f"controller__{k}": v for k, v in fixed.items()})  # typed by the config
     changes.update({f"controller__{k}": float(v) for k, v in params.items()})
     return changes
 
