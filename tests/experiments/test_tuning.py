@@ -292,3 +292,13 @@ def test_the_hash_follows_the_keys_the_result_depends_on():
     assert config_hash(protocol, replace(base, plant__integrator="rk4")) != h
     # keys the protocol sets itself do not matter
     assert config_hash(protocol, replace(base, sensing__delay=3, sim__seed=9)) == h
+
+
+def test_a_joint_the_reference_does_not_move_counts_as_a_ratio_of_one():
+    from fcc_pin.experiments.tuning.bounds import RMS_FLOOR, CaseReference, normalised_score
+
+    ref = CaseReference(rms=(2e-3, 0.0), ideal_du=(0.0, 0.0))
+    # joint 2 is still for both: (value/base on joint 1) ** (1/2) · 1 ** (1/2)
+    assert math.isclose(normalised_score([(8e-3, 0.0)], [ref]), 2.0, rel_tol=1e-12)
+    assert math.isclose(normalised_score([(8e-3, RMS_FLOOR / 2)], [ref]), 2.0, rel_tol=1e-12)
+    assert normalised_score([(8e-3, math.nan)], [ref]) == math.inf

@@ -46,6 +46,7 @@ from fcc_pin.runs.metrics import window_slice
 
 __all__ = [
     "CLIP_FRACTION",
+    "RMS_FLOOR",
     "CaseReference",
     "case_reference",
     "du_bound",
@@ -55,6 +56,10 @@ __all__ = [
 
 CLIP_FRACTION = 0.005
 """Allowed share of a case's samples clipped at the effort limit (all joints together)."""
+
+RMS_FLOOR = 1e-12
+"""RMS (rad) below which an error counts as this floor in :func:`normalised_score`: far
+below any tracking error (the zero-order-hold floor is about 10⁻⁶ rad), far above 0."""
 
 
 @dataclass(frozen=True)
@@ -163,12 +168,14 @@ def normalised_score(rms: Sequence[Sequence[float]], references: Sequence[CaseRe
 
     1 means as accurate as TDC at the paper's gains under ideal sensing, on every case
     on average; every case and joint weighs the same whatever the size of its errors.
-    ``inf`` when an RMS is not finite.
+    ``inf`` when an RMS is not finite. Both RMS are floored at :data:`RMS_FLOOR`: a joint
+    the reference does not move (a gripper joint whose range holds no motion: its RMS is
+    exactly 0 for every controller) then counts as a ratio of 1, not as 0/0.
     """
     logs = []
     for row, ref in zip(rms, references, strict=True):
         for value, base in zip(row, ref.rms, strict=True):
-            if not (math.isfinite(value) and value > 0):
+            if not (math.isfinite(value) and value >= 0):
                 return math.inf
-            logs.append(math.log(value / base))
+            logs.append(math.log(max(value, RMS_FLOOR) / max(base, RMS_FLOOR)))
     return math.exp(sum(logs) / len(logs))
