@@ -79,6 +79,7 @@ API_PAGES: tuple[tuple[str, str, str], ...] = (
     ("stability", "fcc_pin.experiments.stability", "Stability boundaries"),
     ("studies", "fcc_pin.experiments.studies", "Open-choice studies"),
     ("identification", "fcc_pin.identification", "Identification from measured logs"),
+    ("benchmark", "fcc_pin.benchmark", "The benchmark"),
     ("report", "fcc_pin.report", "The report"),
     ("viz", "fcc_pin.viz", "Visualisation"),
 )

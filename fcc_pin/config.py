@@ -32,6 +32,7 @@ from fcc_pin.config_values import (
     build,
     config_hash,
     config_to_dict,
+    controller_config_class,
     convert,
     field_types,
     fields_of,
@@ -472,7 +473,7 @@ def _merge(node: dict[str, Any], parts: list[str], value: Any, where: str) -> No
     if parts == ["sensing", "preset"]:  # a preset sets every sensing key
         node.clear()
     if parts == ["controller", "name"] and node.get("name", value) != value:
-        new = CONFIGS.get(value) if isinstance(value, str) else None
+        new = controller_config_class(value) if isinstance(value, str) else None
         known = {f.name for f in dataclasses.fields(new)} if new else set()
         for old_key in [k for k in node if k not in known]:
             del node[old_key]
@@ -586,7 +587,7 @@ def _replace_path(node: Any, path: list[str], value: Any, prefix: str) -> Any:
             raise ConfigError(f"{dotted}.{'.'.join(rest)}: {dotted} is a value, not a table")
         new = _replace_path(child, rest, value, dotted)
     elif is_controller(cls) and head == "name" and value != node.name:
-        target = CONFIGS.get(value) if isinstance(value, str) else None
+        target = controller_config_class(value) if isinstance(value, str) else None
         known = {f.name for f in dataclasses.fields(target)} if target else set()
         kept = {k: v for k, v in config_to_dict(node).items() if k in known}
         return build(ControllerConfig, {**kept, "name": value}, prefix)

@@ -191,17 +191,41 @@ def build(cls: type, data: Any, prefix: str) -> Any:
     return cls(**kwargs)
 
 
+def controller_config_class(name: str) -> type[ControllerConfig] | None:
+    """The parameter class of controller ``name``, or ``None`` if no controller has it.
+
+    Built-ins come from :data:`~fcc_pin.controllers.configs.CONFIGS` without importing
+    any kernel; another name is looked up in the registry, which then loads (and with it
+    the plugins of entry point group ``fcc_pin.controllers``).
+    """
+    if name in CONFIGS:
+        return CONFIGS[name]
+    from fcc_pin.controllers.registry import CONTROLLERS  # compiles kernels: only here
+
+    spec = CONTROLLERS.get(name)
+    return None if spec is None else spec.config
+
+
+def controller_names() -> list[str]:
+    """Every registered controller's name, plugins included (loads the registry)."""
+    from fcc_pin.controllers.registry import CONTROLLERS
+
+    return list(CONTROLLERS)
+
+
 def _controller_class(data: Mapping[str, Any], prefix: str) -> type:
     """The controller config class ``data["name"]`` selects, or a ConfigError naming it."""
     name = data.get("name", "fcc")
-    if not isinstance(name, str) or name not in CONFIGS:
-        close = difflib.get_close_matches(str(name), list(CONFIGS), n=1)
+    cls = controller_config_class(name) if isinstance(name, str) else None
+    if cls is None:
+        names = controller_names()
+        close = difflib.get_close_matches(str(name), names, n=1)
         hint = f" (did you mean {describe(close[0])}?)" if close else ""
         raise ConfigError(
             f"{prefix}.name = {describe(name)}: expected one of "
-            f"{', '.join(describe(c) for c in CONFIGS)}{hint}"
+            f"{', '.join(describe(c) for c in names)}{hint}"
         )
-    return CONFIGS[name]
+    return cls
 
 
 def config_to_dict(config: Any) -> dict[str, Any]:

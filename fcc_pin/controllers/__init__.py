@@ -15,6 +15,10 @@ passed as ``model=``.
 The parameter classes (:mod:`~fcc_pin.controllers.configs`) load with the package; the
 controllers, their numba kernels and the registry on first use, so typing a config
 imports no kernel.
+
+Controllers of other packages join the registry through entry points in group
+``fcc_pin.controllers`` (:mod:`fcc_pin.controllers.plugins`, docs/plugins.md):
+:func:`registered` lists every controller, plugins included.
 """
 
 from __future__ import annotations
@@ -29,6 +33,7 @@ from fcc_pin.controllers.configs import (
     FLSConfig,
     IVFConfig,
     NTSMConfig,
+    OracleConfig,
     TDCConfig,
 )
 from fcc_pin.lazy import lazy_exports
@@ -40,7 +45,16 @@ if TYPE_CHECKING:  # what __getattr__ below imports on first use
     from fcc_pin.controllers.fls import FLS
     from fcc_pin.controllers.ivf import IVF
     from fcc_pin.controllers.ntsm import NTSM
-    from fcc_pin.controllers.registry import CONTROLLERS, make_controller
+    from fcc_pin.controllers.oracle import Oracle
+    from fcc_pin.controllers.plugins import GROUP, ControllerRegistry
+    from fcc_pin.controllers.python_law import PythonController
+    from fcc_pin.controllers.registry import (
+        CONTROLLERS,
+        make_controller,
+        plugin_errors,
+        registered,
+        reload_plugins,
+    )
     from fcc_pin.controllers.tdc import TDC
 
 __getattr__, __dir__ = lazy_exports(__name__, {
@@ -53,8 +67,15 @@ __getattr__, __dir__ = lazy_exports(__name__, {
     "IVF": "fcc_pin.controllers.ivf",
     "NTSM": "fcc_pin.controllers.ntsm",
     "TDC": "fcc_pin.controllers.tdc",
+    "Oracle": "fcc_pin.controllers.oracle",
+    "GROUP": "fcc_pin.controllers.plugins",
+    "ControllerRegistry": "fcc_pin.controllers.plugins",
+    "PythonController": "fcc_pin.controllers.python_law",
     "CONTROLLERS": "fcc_pin.controllers.registry",
     "make_controller": "fcc_pin.controllers.registry",
+    "plugin_errors": "fcc_pin.controllers.registry",
+    "registered": "fcc_pin.controllers.registry",
+    "reload_plugins": "fcc_pin.controllers.registry",
 })  # fmt: skip
 
 __all__ = [
@@ -71,10 +92,18 @@ __all__ = [
     "NTSM",
     "NTSMConfig",
     "OBS_ROWS",
+    "Oracle",
+    "OracleConfig",
     "TDC",
     "TDCConfig",
     "Controller",
     "ControllerConfig",
+    "ControllerRegistry",
     "ControllerSpec",
+    "GROUP",
+    "PythonController",
     "make_controller",
+    "plugin_errors",
+    "registered",
+    "reload_plugins",
 ]

@@ -23,6 +23,7 @@ __all__ = [
     "FLSConfig",
     "IVFConfig",
     "NTSMConfig",
+    "OracleConfig",
     "TDCConfig",
     "TdeConfig",
 ]
@@ -211,6 +212,29 @@ class CTCConfig(ControllerConfig):
     model_error: float = field(default=0.0, metadata={"gt": -1.0, "doc": "(relative)"})
 
 
+@dataclass(frozen=True)
+class OracleConfig(ControllerConfig):
+    """Oracle parameters: the error-dynamics gains of CTC (tuned like every controller).
+
+    Attributes:
+        k1: First error-dynamics gain (1/s), per joint.
+        k2: Second error-dynamics gain (1/s), per joint.
+        friction_at: ``"predicted"``: the friction law at the mean velocity of the
+            coming period under the commanded acceleration, q̇ + ½·L·a (supplies the
+            breakaway torque at rest); ``"sensed"``: at the sensed q̇ (sgn 0 = 0: the PD must
+            build up the stiction torque at every reversal).
+        v_reg: Below this predicted speed (rad/s) the velocity-odd part of the law
+            (Coulomb, Stribeck) is scaled by |v|/v_reg, so a converged hold does not
+            flip ±Fc from one sample to the next.
+    """
+
+    name: Literal["ctc-oracle"] = "ctc-oracle"
+    k1: Vector = field(default=10.0, metadata=gt0("1/s"))
+    k2: Vector = field(default=70.0, metadata=gt0("1/s"))
+    friction_at: Literal["predicted", "sensed"] = "predicted"
+    v_reg: float = field(default=1e-3, metadata=gt0("rad/s"))
+
+
 CONFIGS: dict[str, type[ControllerConfig]] = {
     "tdc": TDCConfig,
     "fcc": FCCConfig,
@@ -218,5 +242,7 @@ CONFIGS: dict[str, type[ControllerConfig]] = {
     "ivf": IVFConfig,
     "fls": FLSConfig,
     "ctc": CTCConfig,
+    "ctc-oracle": OracleConfig,
 }
 """``controller.name`` → its parameter class (the registry's ``config`` of each)."""
+

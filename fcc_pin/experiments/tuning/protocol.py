@@ -79,6 +79,7 @@ from fcc_pin.experiments.tuning.space import (
     candidates,
     check_budget,
     local_candidates,
+    search_space,
     stage_sizes,
 )
 from fcc_pin.loop.simulation import PAPER_MBAR
@@ -229,7 +230,7 @@ def controller_defaults(controller: str) -> dict[str, float]:
     """
     config = CONTROLLERS[controller].config()
     out = {}
-    for r in SEARCH_SPACES[controller]:
+    for r in search_space(controller):
         value = getattr(config, r.key)
         out[r.key] = PAPER_MBAR if r.key == "mbar" and value == "auto" else float(value)
     return out

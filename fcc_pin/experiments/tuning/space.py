@@ -38,6 +38,10 @@ A Latin hypercube rather than a
 grid: the controllers have 3 (TDC) to 6 (NTSM) parameters, and an equal budget on a
 grid would mean fewer than 2 values per NTSM parameter; the hypercube puts
 one sample in each of ``budget − 1`` strata of every parameter, whatever the dimension.
+
+A controller plugin declares its ranges itself (class attribute ``tuning``, see
+docs/plugins.md); :func:`search_space` returns them, so a plugin is tuned by the same
+protocol and budget as the built-ins.
 """
 
 from __future__ import annotations
@@ -47,6 +51,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fcc_pin.controllers import CONTROLLERS
 from fcc_pin.errors import ConfigError
 from fcc_pin.experiments.sweep.sampling import SampleRange, draw_columns
 
@@ -60,7 +65,9 @@ __all__ = [
     "candidates",
     "check_budget",
     "local_candidates",
+    "search_space",
     "stage_sizes",
+    "tunable",
 ]
 
 REFINE_WIDTH = 0.25
@@ -129,6 +136,43 @@ SEARCH_SPACES: dict[str, tuple[ParameterRange, ...]] = {
 controller's defaults)."""
 
 
+def search_space(controller: str) -> tuple[ParameterRange, ...]:
+    """The ranges ``controller`` is searched over: a built-in's, or a plugin's declared ones.
+
+    Returns:
+        The ranges; empty for a controller that declares none (it runs with defaults).
+
+    Raises:
+        ConfigError: For a name that is not a registered controller.
+    """
+    if controller in SEARCH_SPACES:
+        return SEARCH_SPACES[controller]
+    if controller not in CONTROLLERS:
+        raise ConfigError(
+            f"tuning controller {controller!r}: expected one of {', '.join(CONTROLLERS)}"
+        )
+    return tuple(
+        ParameterRange(key, lo, hi, log=scale == "log")
+        for key, scale, lo, hi in CONTROLLERS[controller].tuning
+    )
+
+
+def tunable() -> tuple[str, ...]:
+    """Every registered controller with a search space (built-ins, then plugins)."""
+    return tuple(name for name in CONTROLLERS if search_space(name))
+
+
+def _space(controller: str, space: tuple[ParameterRange, ...] | None) -> tuple[ParameterRange, ...]:
+    """``space``, else the controller's declared ranges (refused when it has none)."""
+    space = search_space(controller) if space is None else space
+    if not space:
+        raise ConfigError(
+            f"tuning controller {controller!r}: it declares no parameter ranges; expected one "
+            f"of {', '.join(tunable())}"
+        )
+    return space
+
+
 def check_budget(budget: object) -> int:
     """The budget as an int ≥ 1.
 
@@ -144,28 +188,31 @@ def check_budget(budget: object) -> int:
 
 
 def candidates(
-    controller: str, budget: int, seed: int, defaults: Mapping[str, float]
+    controller: str,
+    budget: int,
+    seed: int,
+    defaults: Mapping[str, float],
+    space: tuple[ParameterRange, ...] | None = None,
 ) -> list[dict[str, float]]:
     """The ``budget`` parameter sets of one controller: its defaults, then LHS draws.
 
     Args:
-        controller: A key of :data:`SEARCH_SPACES`.
+        controller: A key of :data:`SEARCH_SPACES` or a plugin declaring ``tuning``.
         budget: Parameter sets (≥ 1).
         seed: Seed of the Latin hypercube (the same seed gives the same sets).
         defaults: The controller's default value of every searched key.
+        space: Search these ranges instead of :func:`search_space` of ``controller``
+            (the benchmark's ranges of CTC and its oracle, which ``fcc-pin tune`` keeps
+            untuned, and of arms other than the paper's).
 
     Returns:
         ``budget`` dicts key → value; the first is ``defaults``.
 
     Raises:
-        ConfigError: For an unknown controller or a bad budget.
+        ConfigError: For an unknown controller, one without ranges, or a bad budget.
     """
     budget = check_budget(budget)
-    if controller not in SEARCH_SPACES:
-        raise ConfigError(
-            f"tuning controller {controller!r}: expected one of {', '.join(SEARCH_SPACES)}"
-        )
-    space = SEARCH_SPACES[controller]
+    space = _space(controller, space)
     first = {r.key: float(defaults[r.key]) for r in space}
     if budget == 1:
         return [first]
@@ -189,24 +236,27 @@ def stage_sizes(budget: int) -> tuple[int, ...]:
 
 
 def local_candidates(
-    controller: str, n: int, seed: int, centre: Mapping[str, float], width: float = REFINE_WIDTH
+    controller: str,
+    n: int,
+    seed: int,
+    centre: Mapping[str, float],
+    width: float = REFINE_WIDTH,
+    space: tuple[ParameterRange, ...] | None = None,
 ) -> list[dict[str, float]]:
     """``n`` Latin-hypercube draws in a box around ``centre`` (stage 2 of the search).
 
     Each parameter's box is ``width`` of its range wide (in log space for a log range),
-    centred on ``centre``'s value and shifted to stay inside the range.
+    centred on ``centre``'s value and shifted to stay inside the range. ``space`` as for
+    :func:`candidates`.
 
     Raises:
-        ConfigError: For an unknown controller.
+        ConfigError: For an unknown controller or one without ranges.
     """
-    if controller not in SEARCH_SPACES:
-        raise ConfigError(
-            f"tuning controller {controller!r}: expected one of {', '.join(SEARCH_SPACES)}"
-        )
+    space = _space(controller, space)
     if n < 1:
         return []
     ranges = []
-    for r in SEARCH_SPACES[controller]:
+    for r in space:
         f = np.log if r.log else (lambda x: x)
         lo, hi, c = float(f(r.lo)), float(f(r.hi)), float(f(centre[r.key]))
         half = 0.5 * width * (hi - lo)
