@@ -16,9 +16,9 @@ from pathlib import Path
 
 from distributed import Client, LocalCluster
 
+from fcc_pin import progress as bars
 from fcc_pin.benchmark import select
 from fcc_pin.benchmark.command import benchmark
-from fcc_pin.experiments.sweep import ProgressBar
 
 
 def main() -> None:
@@ -42,11 +42,11 @@ def main() -> None:
           f"{len(sel.controllers)} controllers, budget {sel.budget}; cache {cache}",
           flush=True)  # fmt: skip
     started = time.perf_counter()
-    bar = ProgressBar(label="benchmark")
+    bars.configure(enabled=True)  # the estimate line, and a tqdm bar on a terminal
+    bar = bars.bar(0, unit="run", desc="benchmark")
     with LocalCluster(n_workers=a.workers, threads_per_worker=1, processes=True) as cluster, \
-            Client(cluster) as client:  # fmt: skip
+            Client(cluster) as client, bar:  # fmt: skip
         result, sentences, _ = benchmark(sel, out, client=client, cache=cache, progress=bar)
-    bar.close()
     wall = time.perf_counter() - started
     runs = result.timings["tuning_runs"] + result.timings["evaluation_runs"]
     record = {"selection": sel.to_json(), "workers": a.workers, "wall_s": wall, "runs": runs,

@@ -135,9 +135,10 @@ def discussion(result: BenchmarkResult, hold: Sequence[HoldPoint] = ()) -> list[
     model_free = [s for s in st if s.controller not in ("ctc", "ctc-oracle")]
     if model_free:
         s = model_free[0]
+        versus = ("" if s.controller == "tdc" or s.win_rate != s.win_rate  # TDC itself, NaN
+                  else f"beats TDC in {100 * s.win_rate:.0f}% of rows, ")  # fmt: skip
         out.append(f"Best model-free controller: {s.controller} (mean rank {s.mean_rank:.2f}, "
-                   f"beats TDC in {100 * s.win_rate:.0f}% of rows, normalised error "
-                   f"{s.nerr:.3g}).")  # fmt: skip
+                   f"{versus}normalised error {s.nerr:.3g}).")  # fmt: skip
     good, total, misses = oracle_check(result.cells)
     counts: list[dict[str, int]] = [{}, {}, {}]  # by arm, task, friction law
     for miss in misses:
