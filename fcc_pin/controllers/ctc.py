@@ -27,6 +27,8 @@ returns a new vector each sample (the only allocation on the hot path).
 
 from __future__ import annotations
 
+from typing import Any
+
 import numba
 import numpy as np
 import pinocchio as pin
@@ -67,6 +69,27 @@ def _ctc_acceleration(obs, kd, kp, acc):  # noqa: ANN001, ANN202
         acc[i] = desired_error_dynamics(obs, kd, kp, i)
 
 
+
+def model_copy_and_gains(
+    name: str, config: Any, n_joints: int, model: pin.Model, model_error: float
+) -> tuple[np.ndarray, np.ndarray, pin.Model]:
+    """Check ``model`` against ``n_joints``; return K_D, K_P (from k1, k2) and its copy.
+
+    Shared by the computed-torque laws (``ctc`` and the benchmark's ``ctc-oracle``).
+
+    Raises:
+        ConfigError: When the model has another size or a joint with several coordinates.
+    """
+    if model.nv != n_joints or model.nq != n_joints:
+        raise ConfigError(
+            f'controller.name = "{name}": model has nq = {model.nq}, nv = {model.nv}, '
+            f"expected {n_joints} joints with one coordinate each"
+        )
+    k1 = per_joint(config.k1, n_joints, "controller.k1")
+    k2 = per_joint(config.k2, n_joints, "controller.k2")
+    return k1 + k2, k1 * k2, perturbed_model(model, model_error)
+
+
 class CTC(Controller):
     """Computed torque on its own rigid-body model copy (no friction knowledge).
 
@@ -91,15 +114,9 @@ class CTC(Controller):
                 'controller.name = "ctc" is model-based: it needs the robot\'s '
                 "pinocchio model (make_controller(..., model=robot.model.copy()))"
             )
-        if model.nv != n_joints or model.nq != n_joints:
-            raise ConfigError(
-                f'controller.name = "ctc": model has nq = {model.nq}, nv = {model.nv}, '
-                f"expected {n_joints} joints with one coordinate each"
-            )
-        k1 = per_joint(config.k1, n_joints, "controller.k1")
-        k2 = per_joint(config.k2, n_joints, "controller.k2")
-        self.kd, self.kp = k1 + k2, k1 * k2
-        self.model = perturbed_model(model, config.model_error)
+        self.kd, self.kp, self.model = model_copy_and_gains(
+            "ctc", config, n_joints, model, config.model_error
+        )
         self.data = self.model.createData()
         self._acc = np.zeros(n_joints)
 

@@ -42,9 +42,8 @@ import pinocchio as pin
 
 from fcc_pin.controllers.base import DQ, Controller, Q
 from fcc_pin.controllers.configs import OracleConfig
-from fcc_pin.controllers.ctc import _ctc_acceleration, perturbed_model
+from fcc_pin.controllers.ctc import _ctc_acceleration, model_copy_and_gains
 from fcc_pin.errors import ConfigError
-from fcc_pin.vectors import per_joint
 
 __all__ = ["FrictionLaw", "Oracle", "OracleConfig"]
 
@@ -89,15 +88,8 @@ class Oracle(Controller):
                 'controller.name = "ctc-oracle" needs the robot\'s pinocchio model and a copy '
                 "of the plant's friction law: make_controller(..., model=..., friction=...)"
             )
-        if model.nv != n_joints or model.nq != n_joints:
-            raise ConfigError(
-                f'controller.name = "ctc-oracle": model has nq = {model.nq}, nv = {model.nv}, '
-                f"expected {n_joints} joints with one coordinate each"
-            )
-        k1 = per_joint(config.k1, n_joints, "controller.k1")
-        k2 = per_joint(config.k2, n_joints, "controller.k2")
-        self.kd, self.kp = k1 + k2, k1 * k2
-        self.model = perturbed_model(model, 0.0)
+        self.kd, self.kp, self.model = model_copy_and_gains("ctc-oracle", config, n_joints,
+                                                            model, 0.0)  # fmt: skip
         self.data = self.model.createData()
         self.friction: FrictionLaw = friction
         self.mode, self.v_reg = config.friction_at, float(config.v_reg)
