@@ -26,7 +26,13 @@ from fcc_pin.benchmark.axes import ARMS, Selection, friction_changes
 from fcc_pin.benchmark.rank import Cell, Standing, cells, rank_cells, standings
 from fcc_pin.benchmark.score import Score, score_run
 from fcc_pin.benchmark.tasks import initial_offset, task_changes
-from fcc_pin.benchmark.tune import DEFAULT_CACHE, priced_tuning_configs, row_changes, tune_suite
+from fcc_pin.benchmark.tune import (
+    DEFAULT_CACHE,
+    ArmMbar,
+    priced_tuning_configs,
+    row_changes,
+    tune_suite,
+)
 from fcc_pin.config import RunConfig
 from fcc_pin.errors import FccPinWarning
 from fcc_pin.model.robot import load_robot
@@ -73,17 +79,19 @@ def evaluation_configs(
     """The labels and typed configs of every evaluation run of ``selection``."""
     base = RunConfig()
     robots = {a: load_robot(a) for a in selection.arms}
+    arm_mbar = ArmMbar()
     labels, configs = [], []
     for arm, task, friction, sensing, seed in selection.rows():
         task_cfg = task_changes(task, arm, robots[arm], selection.quick)
         for controller in selection.controllers:
             labels.append({"controller": controller, "arm": arm, "task": task,
                            "friction": friction, "sensing": sensing, "seed": seed})  # fmt: skip
-            configs.append(base.with_(
+            chosen = params[(arm, sensing)][controller]
+            configs.append(arm_mbar.configure(base.with_(
                 **ARMS[arm], **task_cfg, **friction_changes(friction), sensing__preset=sensing,
                 sim__seed=seed, **initial_offset(seed, robots[arm]),
-                **row_changes(controller, params[(arm, sensing)][controller]),
-            ))  # fmt: skip
+                **row_changes(controller, chosen),
+            ), chosen))  # fmt: skip
     return labels, configs
 
 

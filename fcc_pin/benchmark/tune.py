@@ -21,9 +21,15 @@ Search spaces: :data:`~fcc_pin.experiments.tuning.space.SEARCH_SPACES` for our
 controllers, :data:`EXTRA_SPACES` for CTC and the oracle (k1, k2 over the shared error-
 dynamics ranges), a plugin class's ``tuning`` attribute (``{"kp": ("log", 1, 1e4)}``,
 read by :func:`~fcc_pin.experiments.tuning.space.search_space`); a controller without
-declared ranges keeps its defaults. M̄ is searched on the paper's arm only: its range
-(0.02–0.3 kg·m²) is the paper arm's, elsewhere ``mbar = "auto"`` (the arm's own inertia)
-stays. Variants (``fcc-paper``, ``fcc-leak``) search their base controller's space
+declared ranges keeps its defaults. M̄ is searched on every arm: on the paper's arm over
+the protocol's 0.02–0.3 kg·m², elsewhere as :data:`MBAR_FRACTION`, a fraction of the
+arm's own ``mbar = "auto"`` (:func:`~fcc_pin.model.mbar.default_mbar` along the run's
+reference: λ(M⁻¹M̄) ≤ 1 there), which :class:`ArmMbar` turns into the explicit per-joint
+M̄ of each run. It has to be searched: with a one-sample delay the TDE loop is stable only
+for λ(M⁻¹M̄) < 2√2 − 2 ≈ 0.83, so the arm's ``auto`` M̄ clips under realistic sensing
+(UR5, tuning case, TDC: 4529 samples clipped at 1 × auto, none at 0.7 × with 200 × less
+error). The chattering bound's noise floor is the M̄ each run used (the arm's ``auto`` for
+a law without M̄). Variants (``fcc-paper``, ``fcc-leak``) search their base controller's space
 without their fixed keys (``fcc-paper`` fixes all five of FCC's: not tuned).
 """
 
@@ -37,8 +43,10 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from fcc_pin.benchmark.axes import VARIANTS, friction_changes
-from fcc_pin.config import RunConfig, config_from_dict
+from fcc_pin.config import RunConfig, config_from_dict, config_to_dict
 from fcc_pin.experiments.tuning.bounds import CLIP_FRACTION, CaseReference, sensing_noise
 from fcc_pin.experiments.tuning.protocol import (
     CHATTER_FACTOR,
@@ -56,10 +64,19 @@ from fcc_pin.experiments.tuning.space import (
     stage_sizes,
 )
 from fcc_pin.experiments.tuning.space import search_space as protocol_space
-from fcc_pin.loop.simulation import PAPER_MBAR
+from fcc_pin.loop.simulation import PAPER_MBAR, resolve
+from fcc_pin.model.robot import Robot, load_robot_from_config
 from fcc_pin.runs import RunOutcome, Session
 
-__all__ = ["DEFAULT_CACHE", "EXTRA_SPACES", "TUNING_FRICTION", "search_space", "tune_suite"]
+__all__ = [
+    "DEFAULT_CACHE",
+    "EXTRA_SPACES",
+    "MBAR_FRACTION",
+    "TUNING_FRICTION",
+    "ArmMbar",
+    "search_space",
+    "tune_suite",
+]
 
 DEFAULT_CACHE = Path.home() / ".cache" / "fcc-pin" / "benchmark"
 """Where tuned parameters are cached (``--cache`` changes it)."""
@@ -73,7 +90,60 @@ EXTRA_SPACES: dict[str, tuple[ParameterRange, ...]] = {
 }
 """CTC and the oracle tune the error-dynamics gains k1, k2 over the shared ranges."""
 MBAR_ARMS: frozenset[str] = frozenset({"paper-2dof"})
-"""The arms on which M̄ is searched (its range is the paper arm's)."""
+"""The arms on which M̄ itself is searched (its range is the paper arm's)."""
+MBAR_FRACTION = ParameterRange("mbar_fraction", 0.1, 1.5, unit="× auto M̄")
+"""M̄ as a fraction of the arm's own ``auto`` M̄, searched on the other arms: 1 is
+``auto`` (λ(M⁻¹M̄) ≤ 1 along the reference), 1.5 keeps λ ≤ 1.5 < 2 (eq. 12), 0.1 is a
+tenth of it (the paper range's 0.02/0.15 ≈ 0.13)."""
+
+
+class ArmMbar:
+    """Each run's explicit M̄ from a benchmark parameter set's ``mbar_fraction``.
+
+    The arm's own M̄ (``controller.mbar = "auto"``) depends on the run's reference
+    (robot, trajectory, duration, friction: the reference is fitted to the limits), so it
+    is resolved per reference and remembered by this object (one per tuning or suite).
+    """
+
+    def __init__(self) -> None:
+        self._auto: dict[str, tuple[float, ...]] = {}
+        self._robots: dict[str, Robot] = {}
+
+    def auto(self, config: RunConfig) -> tuple[float, ...]:
+        """The arm's own per-joint M̄ (kg·m²) along ``config``'s reference."""
+        import warnings
+
+        doc = config_to_dict(config)
+        key = json.dumps([doc["robot"], doc["trajectory"], doc["sim"]["duration"],
+                          doc["plant"]["friction"]], sort_keys=True, default=str)  # fmt: skip
+        if key not in self._auto:
+            robot_key = json.dumps(doc["robot"], sort_keys=True, default=str)
+            if robot_key not in self._robots:
+                self._robots[robot_key] = load_robot_from_config(config.robot)
+            with warnings.catch_warnings():  # the run itself reports a fitted reference
+                warnings.simplefilter("ignore")
+                explicit, _ = resolve(config.with_(controller__name=REFERENCE,
+                                                   controller__mbar="auto"),
+                                      self._robots[robot_key])  # fmt: skip
+            mbar = explicit.controller.mbar  # type: ignore[attr-defined]
+            n = self._robots[robot_key].n_joints
+            self._auto[key] = tuple(float(m) for m in np.broadcast_to(mbar, (n,)))
+        return self._auto[key]
+
+    def configure(self, config: RunConfig, params: Mapping[str, float]) -> RunConfig:
+        """``config`` with M̄ = ``params["mbar_fraction"]`` × the arm's own, if given."""
+        fraction = params.get("mbar_fraction")
+        if fraction is None:
+            return config
+        return config.with_(controller__mbar=tuple(float(fraction) * m
+                                                   for m in self.auto(config)))  # fmt: skip
+
+    def floor(self, config: RunConfig) -> float | tuple[float, ...]:
+        """The M̄ (kg·m²) of ``config``'s noise floor: its own, else the arm's ``auto``."""
+        mbar = getattr(config.controller, "mbar", "auto")
+        if mbar == "auto":
+            return self.auto(config)
+        return mbar if isinstance(mbar, (int, float)) else tuple(mbar)
 
 
 def base_controller(row: str) -> tuple[str, dict[str, Any]]:
@@ -86,13 +156,14 @@ def search_space(row: str, arm: str | None = None) -> tuple[ParameterRange, ...]
 
     The protocol's :func:`~fcc_pin.experiments.tuning.space.search_space` (built-ins and
     a plugin's declared ``tuning``), plus :data:`EXTRA_SPACES` for CTC and the oracle,
-    without the variant's fixed keys and, on an arm not in :data:`MBAR_ARMS`, without M̄
-    (``arm = None``: as on the paper's arm).
+    without the variant's fixed keys and, on an arm not in :data:`MBAR_ARMS`, with M̄
+    searched as :data:`MBAR_FRACTION` (``arm = None``: as on the paper's arm).
     """
     name, fixed = base_controller(row)
     space = EXTRA_SPACES[name] if name in EXTRA_SPACES else protocol_space(name)
-    drop = set(fixed) | ({"mbar"} if arm is not None and arm not in MBAR_ARMS else set())
-    return tuple(r for r in space if r.key not in drop)
+    fraction = arm is not None and arm not in MBAR_ARMS
+    return tuple(MBAR_FRACTION if fraction and r.key == "mbar" else r
+                 for r in space if r.key not in fixed)  # fmt: skip
 
 
 def defaults_of(row: str, arm: str | None = None) -> dict[str, float]:
@@ -103,6 +174,9 @@ def defaults_of(row: str, arm: str | None = None) -> dict[str, float]:
     config = CONTROLLERS[name].config()
     out = {}
     for r in search_space(row, arm):
+        if r.key == MBAR_FRACTION.key:
+            out[r.key] = 1.0  # the arm's own "auto" M̄
+            continue
         value = getattr(config, r.key)
         value = value[0] if isinstance(value, (tuple, list)) else value
         out[r.key] = PAPER_MBAR if r.key == "mbar" and value == "auto" else float(value)
@@ -123,11 +197,15 @@ def draws(row: str, budget: int, seed: int = 0, arm: str | None = None) -> list[
 
 
 def row_changes(row: str, params: Mapping[str, float]) -> dict[str, Any]:
-    """Typed ``controller__*`` changes of a benchmark row with parameters ``params``."""
+    """Typed ``controller__*`` changes of a benchmark row with parameters ``params``.
+
+    ``mbar_fraction`` is not a config key: :meth:`ArmMbar.configure` applies it.
+    """
     name, fixed = base_controller(row)
     changes: dict[str, Any] = {"controller__name": name}
     changes.update({f"controller__{k}": v for k, v in fixed.items()})  # typed by the config
-    changes.update({f"controller__{k}": float(v) for k, v in params.items()})
+    changes.update({f"controller__{k}": float(v) for k, v in params.items()
+                    if k != MBAR_FRACTION.key})  # fmt: skip
     return changes
 
 
@@ -300,13 +378,18 @@ def tune_suite(
                   for i, a in enumerate(pending)}  # fmt: skip
     judged: dict[tuple[str, str, str], list[Candidate]] = {}
 
+    arm_mbar = ArmMbar()
+
     def stage(sets: Mapping[tuple[str, str, str], Sequence[dict[str, float]]]) -> None:
         jobs = [(key, p) for key, ps in sets.items() for p in ps]
-        outcomes = run([base.with_(**arms[a], sensing__preset=s, **case, **row_changes(r, p))
-                        for (a, s, r), p in jobs for case in cases])  # fmt: skip
+        configs = [arm_mbar.configure(base.with_(**arms[a], sensing__preset=s, **case,
+                                                 **row_changes(r, p)), p)
+                   for (a, s, r), p in jobs for case in cases]  # fmt: skip
+        outcomes = run(configs)
         for k, ((a, s, r), p) in enumerate(jobs):
-            cand = judge(p, outcomes[k * per_set:(k + 1) * per_set], references[a], s,
-                         CHATTER_FACTOR)  # fmt: skip
+            part = slice(k * per_set, (k + 1) * per_set)
+            cand = judge(p, outcomes[part], references[a], s, CHATTER_FACTOR,
+                         floors=[arm_mbar.floor(c) for c in configs[part]])  # fmt: skip
             judged.setdefault((a, s, r), []).append(cand)
 
     stage({(a, s, r): candidates(r, first, 0, defaults_of(r, a), space=search_space(r, a))

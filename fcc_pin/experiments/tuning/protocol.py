@@ -279,6 +279,7 @@ def judge(
     references: Sequence[CaseReference],
     sensing: str,
     chatter_factor: float = CHATTER_FACTOR,
+    floors: Sequence[float | Sequence[float]] | None = None,
 ) -> Candidate:
     """Score a parameter set from its outcomes, one per case.
 
@@ -290,6 +291,9 @@ def judge(
             case.
         sensing: The sensing preset the outcomes ran under.
         chatter_factor: The factor of :func:`~fcc_pin.experiments.tuning.bounds.du_bound`.
+        floors: Per case, the M̄ (kg·m², scalar or per joint) of its noise floor when it
+            is not ``params["mbar"]``: the M̄ the run really used (a benchmark arm whose
+            M̄ is a fraction of its own inertia) or, for a law without M̄, the arm's own.
     """
     clipped = tuple(int(sum(o.saturation)) for o in outcomes)
     if any(o.metrics is None for o in outcomes):
@@ -297,10 +301,11 @@ def judge(
         rms = tuple(math.nan if o.metrics is None else _mean(o.metrics.RMS) for o in outcomes)
         why = "diverged" if bad.diverged else f"error: {bad.text}"
         return Candidate(dict(params), rms, math.inf, math.inf, clipped, False, why)
-    mbar = float(params.get("mbar", PAPER_MBAR))
+    if floors is None:
+        floors = [float(params.get("mbar", PAPER_MBAR))] * len(outcomes)
     ratios = [
         du / (bound / chatter_factor) if bound > 0 else (math.inf if du > 0 else 1.0)
-        for o, ref in zip(outcomes, references, strict=True)
+        for o, ref, mbar in zip(outcomes, references, floors, strict=True)
         for du, bound in zip(o.metrics.mean_du,  # type: ignore[union-attr]
                              du_bound(ref, sensing, mbar, chatter_factor), strict=True)
     ]  # fmt: skip
