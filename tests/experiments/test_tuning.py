@@ -162,6 +162,22 @@ def test_judge_scores_the_normalised_rms_under_the_chattering_and_clipping_bound
     assert not fallback.feasible and fallback.params == chatter.params  # least violation
 
 
+def test_the_noise_floor_uses_the_m_bar_each_case_ran_with():
+    # realistic noise mean|ã| = (10, 20) rad/s²; mean|Δu*| = (0.5, 0.25) N·m per sample
+    refs = [_ref((1e-3, 2e-3), (0.5, 0.25), (10.0, 20.0))] * 2
+    torques = [_outcome((1e-3, 1e-3), (4.5, 6.75))] * 2
+    # with the paper's 0.15 kg·m² (no M̄ in params): bound 3·(0.5 + 1.5) = 6, 3·(0.25 + 3)
+    default = judge({}, torques, refs, "realistic", 3.0)
+    assert default.du_ratio == pytest.approx(max(4.5 / 2.0, 6.75 / 3.25))
+    # per-case, per-joint floors (the M̄ each run used): (0.1, 0.1) → 3·(0.5+1), 3·(0.25+2)
+    tight = judge({}, torques, refs, "realistic", 3.0, floors=[(0.1, 0.1), (0.1, 0.1)])
+    assert tight.du_ratio == pytest.approx(3.0) and tight.feasible
+    # a smaller floor in one case only makes that case violate: 4.5 / (0.5 + 0.05·10)
+    mixed = judge({}, torques, refs, "realistic", 3.0, floors=[(0.1, 0.1), (0.05, 0.1)])
+    assert mixed.du_ratio == pytest.approx(4.5 / 1.0) and not mixed.feasible
+    assert "chatter 4.50x" in mixed.why
+
+
 def test_no_case_outweighs_another_in_the_score():
     refs = [_ref((1e-4, 1e-4), (1.0, 1.0)), _ref((1e-1, 1e-1), (1.0, 1.0))]
     # halving the error of the small-error case counts as much as halving the large one's
