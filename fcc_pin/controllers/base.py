@@ -275,8 +275,9 @@ class ControllerSpec:
             (plus ``model=`` when ``model_based``).
         summary: One line for tables and ``--help``.
         model_based: It needs the robot's rigid-body model.
-        friction_based: It also needs a copy of the plant's friction law (``friction=``),
-            as the oracle does.
+        friction_based: It also needs a copy of the plant's friction law (``friction=``)
+            and of its payload change (``payload=``, ``None`` without one), as the oracle
+            does.
         tuning: Declared search ranges of its own parameters, ``(key, scale, lo, hi)``
             with scale ``"log"`` or ``"linear"`` (plugins; the built-ins' ranges are in
             :mod:`fcc_pin.experiments.tuning.space`).

@@ -226,6 +226,9 @@ class OracleConfig(ControllerConfig):
         v_reg: Below this predicted speed (rad/s) the velocity-odd part of the law
             (Coulomb, Stribeck) is scaled by |v|/v_reg, so a converged hold does not
             flip ±Fc from one sample to the next.
+        payload: ``"known"``: when the plant's payload is attached (``plant.payload``)
+            the oracle's model copy gains the same mass at the same time, so its model
+            stays exact; ``"unknown"``: it keeps the unloaded arm's model.
     """
 
     name: Literal["ctc-oracle"] = "ctc-oracle"
@@ -233,6 +236,7 @@ class OracleConfig(ControllerConfig):
     k2: Vector = field(default=70.0, metadata=gt0("1/s"))
     friction_at: Literal["predicted", "sensed"] = "predicted"
     v_reg: float = field(default=1e-3, metadata=gt0("rad/s"))
+    payload: Literal["known", "unknown"] = "known"
 
 
 CONFIGS: dict[str, type[ControllerConfig]] = {

@@ -8,7 +8,11 @@ the friction law ``F`` is an explicit *copy* of the plant's friction law (a
 ``torque(q, dq) -> N·m`` object such as :class:`fcc_pin.plant.friction.JointFriction`),
 handed over by whoever builds the controller (:func:`fcc_pin.simulate` passes
 ``copy.deepcopy`` of the run's law); the controller never sees the plant object and
-imports nothing from ``plant``. Everything is evaluated at the *sensed* q and q̇, so the
+imports nothing from ``plant``. A payload change of the plant (``plant.payload``: a
+point mass attached to the last link at a time) is handed over the same way, as its
+time, mass and position; with ``payload = "known"`` the oracle adds the same point mass
+to its own copy from the period in which the plant attaches it, so its model is the
+plant's at every sample. Everything is evaluated at the *sensed* q and q̇, so the
 oracle pays what its sensing costs.
 
 Why at v⁺, the mean velocity over the coming period under the commanded acceleration
@@ -45,7 +49,7 @@ from fcc_pin.controllers.configs import OracleConfig
 from fcc_pin.controllers.ctc import _ctc_acceleration, model_copy_and_gains
 from fcc_pin.errors import ConfigError
 
-__all__ = ["FrictionLaw", "Oracle", "OracleConfig"]
+__all__ = ["FrictionLaw", "Oracle", "OracleConfig", "PayloadChange"]
 
 
 class FrictionLaw(Protocol):
@@ -54,6 +58,17 @@ class FrictionLaw(Protocol):
     def torque(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Friction torque (N·m) at positions ``q`` (rad) and velocities ``dq`` (rad/s)."""
         ...
+
+
+class PayloadChange(Protocol):
+    """What the oracle needs of a payload change: a point mass on the last link."""
+
+    time: float
+    """When it is attached (s)."""
+    mass: float
+    """Its mass (kg)."""
+    position: np.ndarray
+    """Its position in the last joint's frame (m)."""
 
 
 class Oracle(Controller):
@@ -65,6 +80,8 @@ class Oracle(Controller):
         period: Control period L (s).
         model: The rigid-body model to copy (required).
         friction: A copy of the plant's friction law (required).
+        payload: The plant's payload change, if it has one (used when
+            ``config.payload = "known"``).
 
     Raises:
         ConfigError: When ``model`` or ``friction`` is missing or ``model`` does not
@@ -81,6 +98,7 @@ class Oracle(Controller):
         *,
         model: pin.Model | None = None,
         friction: Any = None,
+        payload: PayloadChange | None = None,
     ) -> None:
         super().__init__(config, n_joints, period)
         if model is None or friction is None:
@@ -94,9 +112,29 @@ class Oracle(Controller):
         self.friction: FrictionLaw = friction
         self.mode, self.v_reg = config.friction_at, float(config.v_reg)
         self._acc = np.zeros(n_joints)
+        self._unloaded = (self.model, self.data)
+        self._loaded: tuple[pin.Model, pin.Data] | None = None
+        self._payload_step = -1
+        if payload is not None and config.payload == "known" and payload.mass > 0.0:
+            loaded = self.model.copy()
+            last = loaded.njoints - 1
+            loaded.inertias[last] = loaded.inertias[last] + pin.Inertia(
+                float(payload.mass), np.asarray(payload.position, dtype=float),
+                np.zeros((3, 3)))  # fmt: skip
+            self._loaded = (loaded, loaded.createData())
+            # the plant attaches it at the start of this period (fcc_pin.plant.plant)
+            self._payload_step = int(np.ceil(payload.time / self.period - 1e-9))
+        self._periods = 0
+
+    def _reset_state(self) -> None:
+        self.model, self.data = self._unloaded
+        self._periods = 0
 
     def compute(self, row: int, obs: np.ndarray, out: np.ndarray) -> None:
         """Write u_k = RNEA(q, q̇, a) + F̂(q, q̇ + ½L·a) (N·m) into ``out`` (module doc)."""
+        if self._periods == self._payload_step and self._loaded is not None:
+            self.model, self.data = self._loaded
+        self._periods += 1
         _ctc_acceleration(obs, self.kd, self.kp, self._acc)
         q, dq = obs[Q], obs[DQ]
         out[:] = pin.rnea(self.model, self.data, q, dq, self._acc)

@@ -91,6 +91,7 @@ def make_controller(
     period: float,
     model: pin.Model | None = None,
     friction: object = None,
+    payload: object = None,
 ) -> Controller:
     """Instantiate the controller of a parameter object.
 
@@ -104,6 +105,8 @@ def make_controller(
             the controller copies it. Ignored by model-free controllers.
         friction: A copy of the plant's friction law for controllers with
             ``spec.friction_based`` (the oracle); ignored by the others.
+        payload: The plant's payload change (time, mass, position), for the same
+            controllers; ignored by the others.
 
     Raises:
         ConfigError: For non-positive sizes, or when a model-based controller gets no
@@ -122,7 +125,8 @@ def make_controller(
                 "pinocchio model: make_controller(config, n_joints, period, model=robot.model)"
             )
         if spec.friction_based:
-            return spec.controller(config, n_joints, period, model=model, friction=friction)
+            return spec.controller(config, n_joints, period, model=model, friction=friction,
+                                   payload=payload)  # fmt: skip
         return spec.controller(config, n_joints, period, model=model)
     return spec.controller(config, n_joints, period)
 

@@ -337,9 +337,11 @@ def prepare_run(
     q0, dq0 = initial_state(config.initial, q_des0[0], dq_des0[0])
     plant.reset(q0, dq0)
     if controller is None:  # model-based baselines get a copy; model-free ones ignore it
+        payload = payload_change(config.plant.payload, robot)
         controller = make_controller(resolved.result_config.controller, n, period,
                                      model=robot.model.copy(),
-                                     friction=copy.deepcopy(resolved.friction))  # fmt: skip
+                                     friction=copy.deepcopy(resolved.friction),
+                                     payload=payload)  # fmt: skip
     controller.reset()
     controller.enable_log(min(CHUNK, n_steps))
     sensor = Sensor(config.sensing, n, period, n_steps, config.sim.seed)

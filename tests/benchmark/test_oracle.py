@@ -111,3 +111,43 @@ def test_on_reversals_the_oracle_reaches_the_frictionless_floor():
     sensed = rms(rough.with_(controller__friction_at="sensed"))
     assert np.all(predicted < 3.0 * floor), (predicted, floor)
     assert np.all(sensed > 100.0 * predicted), (sensed, predicted)
+
+
+def test_a_known_payload_is_added_to_the_model_copy_in_the_period_the_plant_adds_it():
+    # a point mass m at p on the last link: from step k* = ceil(t/L) on, the oracle's
+    # torque is RNEA of the loaded model, before it the unloaded one's
+    from types import SimpleNamespace
+
+    import pinocchio as pin
+
+    robot = load_robot("paper-2dof")
+    payload = SimpleNamespace(time=0.0025, mass=2.0, position=np.array([0.3, 0.0, 0.0]))
+    friction = JointFriction.viscous_coulomb(np.zeros(2), np.zeros(2))
+    oracle = make_controller(CONTROLLERS["ctc-oracle"].config(), 2, 1e-3, model=robot.model,
+                             friction=friction, payload=payload)  # fmt: skip
+    loaded = robot.model.copy()
+    loaded.inertias[loaded.njoints - 1] += pin.Inertia(2.0, payload.position, np.zeros((3, 3)))
+    q, dq, acc = np.array([0.3, -0.2]), np.zeros(2), np.array([1.0, -2.0])
+    a = acc + 0.0  # q = q_d, q̇ = q̇_d: the PD terms vanish
+    bare = pin.rnea(robot.model, robot.model.createData(), q, dq, a)
+    heavy = pin.rnea(loaded, loaded.createData(), q, dq, a)
+    assert not np.allclose(bare, heavy)
+    for k in range(5):  # k* = ceil(2.5) = 3
+        u = oracle.step(q, dq, q, dq, acc)
+        assert np.allclose(u, heavy if k >= 3 else bare, rtol=0, atol=1e-9), k
+    oracle.reset()  # a reset run starts unloaded again
+    assert np.allclose(oracle.step(q, dq, q, dq, acc), bare, rtol=0, atol=1e-9)
+
+
+def test_knowing_the_payload_keeps_the_oracle_at_its_zero_order_hold_floor():
+    # paper's sine, 2 kg attached at 4 s, viscous friction, ideal sensing: with the
+    # payload known the model stays exact and the error is the ZOH floor (measured 1.24×
+    # the unloaded arm's: the heavier arm has its own); unknown, the missing
+    # mass·acceleration drives an error of 260× (measured; asserted ≥ 10×)
+    config = BASE.with_(controller__name="ctc-oracle", plant__payload__mass=2.0,
+                        plant__payload__time=4.0)  # fmt: skip
+    known = rms(config)
+    unknown = rms(config.with_(controller__payload="unknown"))
+    floor = rms(BASE.with_(controller__name="ctc-oracle"))
+    assert np.all(known < 2.0 * floor), (known, floor)
+    assert np.all(unknown > 10.0 * known), (unknown, known)
