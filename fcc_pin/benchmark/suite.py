@@ -29,6 +29,7 @@ from fcc_pin.benchmark.tasks import initial_offset, task_changes
 from fcc_pin.benchmark.tune import (
     DEFAULT_CACHE,
     ArmMbar,
+    cached_params,
     priced_tuning_configs,
     row_changes,
     tune_suite,
@@ -95,6 +96,30 @@ def evaluation_configs(
     return labels, configs
 
 
+def store_path(cache: Path) -> Path:
+    """The run store of ``cache``: ``runs-<fcc-pin version>.jsonl``."""
+    return cache / f"runs-{__version__}.jsonl"
+
+
+def _records(path: Path) -> list[tuple[str, dict[str, Any]]]:
+    """(config hash, outcome JSON) of every whole line of the run store ``path``."""
+    if not path.is_file():
+        return []
+    records = []
+    for line in path.read_text(encoding="utf-8").splitlines():
+        try:
+            record = json.loads(line)
+        except json.JSONDecodeError:  # a line cut short by an interruption
+            continue
+        records.append((record["key"], record["outcome"]))
+    return records
+
+
+def stored_keys(cache: Path | None) -> set[str]:
+    """The config hashes of the runs stored in ``cache`` (none without a cache)."""
+    return set() if cache is None else {key for key, _ in _records(store_path(cache))}
+
+
 def run_resumable(
     session: Session,
     configs: list[RunConfig],
@@ -110,15 +135,8 @@ def run_resumable(
     if cache is None:
         return session.run(configs, progress=progress)
     cache.mkdir(parents=True, exist_ok=True)
-    path = cache / f"runs-{__version__}.jsonl"
-    stored: dict[str, RunOutcome] = {}
-    if path.is_file():
-        for line in path.read_text(encoding="utf-8").splitlines():
-            try:
-                record = json.loads(line)
-            except json.JSONDecodeError:  # a line cut short by an interruption
-                continue
-            stored[record["key"]] = RunOutcome.from_json(record["outcome"])
+    path = store_path(cache)
+    stored = {key: RunOutcome.from_json(outcome) for key, outcome in _records(path)}
     keys = [config_hash(c) for c in configs]
     todo = [i for i, k in enumerate(keys) if k not in stored]
     done = len(configs) - len(todo)
@@ -142,6 +160,26 @@ def run_resumable(
     for i, outcome in zip(todo, fresh, strict=True):
         stored[keys[i]] = outcome
     return [stored[k] for k in keys]
+
+
+def priced_configs(selection: Selection, session: Session, cache: Path | None) -> list[RunConfig]:
+    """The runs the benchmark of ``selection`` will make, for its estimate.
+
+    The tuning's runs (none when cached) and the evaluation's: with every tuning cached
+    the exact configs less those already in the run store, else every evaluation run at
+    the rows' defaults (a run's cost does not depend on the tuned values).
+    """
+    arms = {a: ARMS[a] for a in selection.arms}
+    rows, sensing = selection.controllers, selection.sensing
+    tuning = priced_tuning_configs(arms, sensing, rows, selection.budget,
+                                   quick=selection.quick, cache=cache)  # fmt: skip
+    known = cached_params(arms, sensing, rows, selection.budget, selection.quick, cache)
+    if known is None:
+        defaults, _ = tune_suite(arms, sensing, rows, 0, session)
+        return tuning + evaluation_configs(selection, defaults)[1]
+    stored = stored_keys(cache)
+    evaluation = evaluation_configs(selection, known)[1]
+    return tuning + [c for c in evaluation if config_hash(c) not in stored]
 
 
 def run_benchmark(
@@ -182,12 +220,7 @@ def run_benchmark(
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FccPinWarning)  # reference fits are expected
         if pending():  # the command's one estimate line: tuning and evaluation runs
-            defaults, _ = tune_suite(arms, selection.sensing, selection.controllers, 0, session)
-            priced = priced_tuning_configs(arms, selection.sensing, selection.controllers,
-                                           selection.budget, quick=selection.quick,
-                                           cache=cache)  # fmt: skip
-            announce_runs("benchmark", priced + evaluation_configs(selection, defaults)[1],
-                          session)  # fmt: skip
+            announce_runs("benchmark", priced_configs(selection, session, cache), session)
         params, tuning = tune_suite(arms, selection.sensing, selection.controllers,
                                     selection.budget, session, quick=selection.quick,
                                     cache=cache, progress=tune_progress)  # fmt: skip

@@ -286,6 +286,21 @@ def _cached(
     return params, info, todo
 
 
+def cached_params(
+    arms: Mapping[str, Mapping[str, Any]], sensings: Sequence[str], rows: Sequence[str],
+    budget: int, quick: bool, cache: Path | None,
+) -> dict[tuple[str, str], dict[str, dict[str, float]]] | None:  # fmt: skip
+    """Every row's tuned parameters per (arm, sensing) when all are cached, else ``None``.
+
+    ``budget = 0`` (``--no-tune``): every row's defaults, nothing to tune.
+    """
+    if budget == 0:
+        return {(arm, s): {r: defaults_of(r, arm) for r in rows} for arm in arms
+                for s in sensings}  # fmt: skip
+    params, _info, todo = _cached(arms, sensings, rows, budget, quick, cache)
+    return None if todo else params
+
+
 def priced_tuning_configs(
     arms: Mapping[str, Mapping[str, Any]],
     sensings: Sequence[str],
@@ -346,9 +361,7 @@ def tune_suite(
         tuning record (feasible, score, why, cached) for tuning.json.
     """
     if budget == 0:
-        params = {(arm, s): {r: defaults_of(r, arm) for r in rows} for arm in arms
-                  for s in sensings}  # fmt: skip
-        return params, {"budget": 0}
+        return cached_params(arms, sensings, rows, 0, quick, cache), {"budget": 0}  # type: ignore[return-value]
     params, info, todo = _cached(arms, sensings, rows, budget, quick, cache)
     if not todo:
         return params, info

@@ -37,3 +37,20 @@ def test_a_rerun_reads_finished_runs_back_and_runs_only_the_new_ones(tmp_path):
         except json.JSONDecodeError:
             assert line.startswith('{"key": "cut short')
     assert len({r["key"] for r in records}) == 3  # the new run's record parses
+
+
+def test_the_estimate_prices_only_the_runs_a_resumed_benchmark_will_make(tmp_path):
+    from fcc_pin.benchmark import select
+    from fcc_pin.benchmark.suite import evaluation_configs, priced_configs
+    from fcc_pin.benchmark.tune import cached_params
+
+    sel = select(controllers="tdc,ivf", arms="paper-2dof", tasks="sine", friction="none",
+                 sensing="ideal", seeds=1, budget=0, quick=True)  # fmt: skip
+    params = cached_params({"paper-2dof": {}}, sel.sensing, sel.controllers, 0, True, None)
+    configs = evaluation_configs(sel, params)[1]
+    assert len(configs) == 2
+    with Session(1) as session:
+        assert priced_configs(sel, session, tmp_path) == configs  # nothing stored yet
+        run_resumable(session, configs[:1], tmp_path)  # one finished run in the store
+        assert priced_configs(sel, session, tmp_path) == configs[1:]
+        assert priced_configs(sel, session, None) == configs  # no cache: everything
