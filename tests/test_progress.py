@@ -388,3 +388,23 @@ def test_simulate_draws_a_bar_on_a_terminal_and_not_elsewhere_nor_quiet():
     piped = subprocess.run(_cli("simulate", "--set", "sim.duration=9"), capture_output=True,
                            text=True, check=True)  # fmt: skip
     assert piped.stderr == ""
+
+
+def test_runs_step_together_only_with_their_kind_inside_a_planned_batch(fixed_floor):
+    from fcc_pin.config import RunConfig
+    from fcc_pin.runs.estimate import LAW_ABA, stepping_sizes
+    from fcc_pin.runs.plan import plan_batches
+
+    base = RunConfig().with_(sim__duration=1.0)
+    ideal = [base.with_(sim__seed=k) for k in range(4)]
+    real = [base.with_(sim__seed=k, sensing__preset="realistic") for k in range(2)]
+    loaded = [base.with_(plant__payload__mass=1.0, plant__payload__time=0.5)]
+    datas = [config_to_dict(c) for c in ideal + real + loaded]
+    batches = plan_batches(datas, 1, batch_size=64)
+    assert len(batches) == 1  # one planned batch: same robot, length and controller
+    # the engine steps the ideal, the realistic and the payload run as separate groups
+    assert stepping_sizes(datas, batches) == [4, 4, 4, 4, 2, 2, 1]
+    # a model-based law adds its per-period cost, shared by the workers like the rest
+    one = estimate_seconds([base], workers=1)
+    ctc = estimate_seconds([base.with_(controller__name="ctc-oracle")], workers=1)
+    assert ctc - one == pytest.approx(1000 * LAW_ABA["ctc-oracle"] * FLOOR, rel=1e-9)

@@ -10,6 +10,7 @@ compiles nothing, so it can be printed before a run of days starts.
 
 from __future__ import annotations
 
+import json
 import os
 from collections.abc import Sequence
 from typing import Any
@@ -26,9 +27,26 @@ from fcc_pin.progress import (
     seconds_of,
     share_now,
 )
-from fcc_pin.runs.plan import plan_batches
+from fcc_pin.runs.plan import plan_batches, section
 
-__all__ = ["KEPT_ABA", "announce_runs", "estimate_seconds", "parallel_workers"]
+__all__ = [
+    "KEPT_ABA",
+    "LAW_ABA",
+    "announce_runs",
+    "estimate_seconds",
+    "parallel_workers",
+    "stepping_sizes",
+]
+
+LAW_ABA: dict[str, float] = {"ctc": 1.0, "ctc-oracle": 10.0}
+"""Per control period, what a model-based law adds, in bare ``aba`` calls of the run's
+model: its law is called run by run in Python (RNEA on its model copy; the oracle also
+evaluates the friction law twice), while the plant still steps with its batch.
+
+Measured in the full benchmark's evaluation (loop time per period over the run's
+``aba``, against the TDE laws' 15–16 on the same arms): ``ctc`` 0.1–1.3 more, the
+oracle 8.2–10.6 more on the 6- and 7-DoF arms (17 on the paper's 2-DoF arm, whose
+``aba`` is cheap: there the estimate of the oracle's runs is low by about a third)."""
 
 KEPT_ABA = 7.1
 """Per control period of a run whose full result a session keeps and returns, in bare
@@ -43,6 +61,38 @@ def parallel_workers(workers: int | None) -> int:
     """Workers that really run at once: ``workers`` (``None``: every core), ≤ the cores."""
     cores = os.cpu_count() or 1
     return max(1, min(cores, cores if workers is None else workers))
+
+
+def _stepping_group(data: Any) -> tuple[str, ...] | None:
+    """The part of the batch engine's group key a config dict shows; ``None``: alone.
+
+    A run with another engine or a payload change steps alone; the others step with the
+    runs of their planned batch that share the sensing, the friction law and the
+    controller (:func:`fcc_pin.loop.batch.group_key`).
+    """
+    plant = section(data, "plant")
+    payload = section(plant, "payload")
+    if str(plant.get("engine", "pinocchio")) != "pinocchio" or float(payload.get("mass") or 0) > 0:
+        return None
+    friction = section(plant, "friction")
+    return (json.dumps(section(data, "sensing"), sort_keys=True, default=str),
+            str(friction.get("model", "static")), str(friction.get("preset", "")),
+            str(section(data, "controller").get("name", "fcc")))  # fmt: skip
+
+
+def stepping_sizes(datas: Sequence[Any], batches: Sequence[Sequence[int]]) -> list[int]:
+    """Per run, how many runs step together with it inside its planned batch (1: alone)."""
+    sizes = [1] * len(datas)
+    for batch in batches:
+        groups: dict[tuple[str, ...], list[int]] = {}
+        for i in batch:
+            key = _stepping_group(datas[i])
+            if key is not None:
+                groups.setdefault(key, []).append(i)
+        for members in groups.values():
+            for i in members:
+                sizes[i] = len(members)
+    return sizes
 
 
 def estimate_seconds(
@@ -95,14 +145,13 @@ def estimate_seconds(
         datas.append(data)
         floor_of.append(floors[key])
     extra = extra_aba * floor_of[0]
+    laws = [periods(d) * LAW_ABA.get(str(section(d, "controller").get("name", "")), 0.0) * f
+            for d, f in zip(datas, floor_of, strict=True)]  # fmt: skip
     if len(configs) == 1:
-        return (seconds_of(datas[0], floor_of[0]) + extra) / cpu_share(1, alone)
+        return (seconds_of(datas[0], floor_of[0]) + laws[0] + extra) / cpu_share(1, alone)
     parallel = max(1, workers or 1) if not local else parallel_workers(workers)
-    sizes = [0] * len(datas)
-    for batch in plan_batches(datas, parallel):  # the session's batches
-        for i in batch:
-            sizes[i] = len(batch)
-    runs = many_seconds(datas, floor_of, parallel, sizes=sizes)
+    sizes = stepping_sizes(datas, plan_batches(datas, parallel))  # the session's batches
+    runs = many_seconds(datas, floor_of, parallel, sizes=sizes) + sum(laws) / parallel
     if kept:
         kept_s = (periods(d) * KEPT_ABA * f for d, f in zip(datas, floor_of, strict=True))
         runs += sum(kept_s) / parallel
