@@ -17,7 +17,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from fcc_pin.benchmark.rank import Cell
+from fcc_pin.benchmark.rank import Cell, standings_by_sensing
 from fcc_pin.benchmark.suite import BenchmarkResult
 from fcc_pin.benchmark.tasks import task_changes
 from fcc_pin.config import RunConfig
@@ -139,6 +139,7 @@ def discussion(result: BenchmarkResult, hold: Sequence[HoldPoint] = ()) -> list[
                   else f"beats TDC in {100 * s.win_rate:.0f}% of rows, ")  # fmt: skip
         out.append(f"Best model-free controller: {s.controller} (mean rank {s.mean_rank:.2f}, "
                    f"{versus}normalised error {s.nerr:.3g}).")  # fmt: skip
+    out += sensing_sentences(result)
     good, total, misses = oracle_check(result.cells)
     counts: list[dict[str, int]] = [{}, {}, {}]  # by arm, task, friction law
     for miss in misses:
@@ -172,6 +173,29 @@ def discussion(result: BenchmarkResult, hold: Sequence[HoldPoint] = ()) -> list[
             f"{s.controller} {s.failures}" for s in failures) + ".")  # fmt: skip
     if hold:
         out += hold_sentences(hold)
+    return out
+
+
+def sensing_sentences(result: BenchmarkResult) -> list[str]:
+    """The best model-free row and FCC against TDC, per sensing (with two or more)."""
+    split = standings_by_sensing(result.cells, result.selection.sensing)
+    if len(split) < 2:
+        return []
+    best = []
+    fcc_rates = []
+    for sensing, ranked in split.items():
+        free = [s for s in ranked if s.controller not in ("ctc", "ctc-oracle")]
+        if free:
+            best.append(f"{sensing} {free[0].controller} (mean rank {free[0].mean_rank:.2f}, "
+                        f"normalised error {free[0].nerr:.3g})")  # fmt: skip
+        fcc = next((s for s in ranked if s.controller == "fcc"), None)
+        if fcc is not None and fcc.win_rate == fcc.win_rate:
+            fcc_rates.append(f"{100 * fcc.win_rate:.0f}% of the {sensing}-sensing rows")
+    out = []
+    if best:
+        out.append("Best model-free controller by sensing: " + "; ".join(best) + ".")
+    if len(fcc_rates) == len(split):
+        out.append("Tuned FCC beats TDC in " + " and in ".join(fcc_rates) + ".")
     return out
 
 

@@ -7,7 +7,9 @@ seeds), ``results.jsonl`` (every run with its labels, score and resolved config)
 ``leaderboard.html`` holds a sortable table (click a header; a few lines of inline
 JavaScript, no network) and three figures as files next to it: a controller × task heat
 map of normalised error (geometric mean over arms, friction laws and sensings),
-per-task bars with the seed spread, and chattering against error per controller.
+per-task bars with the seed spread, and chattering against error per controller and
+sensing. With more than one sensing preset the standings of each preset's rows alone
+follow the overall table: which law is best depends on the sensing it is judged under.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from fcc_pin.benchmark.rank import Cell, Standing
+from fcc_pin.benchmark.rank import Cell, Standing, standings_by_sensing
 from fcc_pin.benchmark.suite import BenchmarkResult
 
 __all__ = ["FIGURES", "task_matrix", "write_leaderboard"]
@@ -44,6 +46,28 @@ def _num(x: float, digits: int = 3) -> str:
 
 def _finite(x: Any) -> Any:
     return None if isinstance(x, float) and not math.isfinite(x) else x
+
+
+SENSING_HEADERS = ("controller", "mean rank", "win rate vs TDC", "norm. error (geo-mean)",
+                   "chattering (N·m/sample)", "firsts")  # fmt: skip
+
+
+def _sensing_cells(s: Standing) -> list[str]:
+    return [s.controller, _num(s.mean_rank), _num(s.win_rate), _num(s.nerr), _num(s.chatter),
+            str(s.firsts)]  # fmt: skip
+
+
+def _sensing_lines(result: BenchmarkResult) -> list[str]:
+    split = standings_by_sensing(result.cells, result.selection.sensing)
+    if len(split) < 2:
+        return []
+    lines = []
+    for sensing, ranked in split.items():
+        rows = ranked[0].rows if ranked else 0
+        lines += ["", f"Under {sensing} sensing alone ({rows} rows):", "",
+                  "| " + " | ".join(SENSING_HEADERS) + " |", "|" + "---|" * len(SENSING_HEADERS)]
+        lines += ["| " + " | ".join(_sensing_cells(s)) + " |" for s in ranked]
+    return lines
 
 
 def task_matrix(
@@ -120,17 +144,34 @@ def _figures(result: BenchmarkResult, out: Path) -> list[str]:
     fig.tight_layout()
     fig.savefig(out / FIGURES[1], dpi=110)
 
-    fig = Figure(figsize=(5.5, 4.2))
+    from matplotlib.ticker import NullFormatter
+
+    fig = Figure(figsize=(6.0, 4.5))
     ax = fig.add_subplot()
-    for s in result.standings:
-        if math.isfinite(s.nerr) and math.isfinite(s.chatter_rel):
-            ax.scatter(s.nerr, max(s.chatter_rel, 1e-12))
-            ax.annotate(s.controller, (s.nerr, max(s.chatter_rel, 1e-12)), fontsize=8)
+    split = standings_by_sensing(result.cells, result.selection.sensing)
+    markers = dict(zip(split, ("o", "s", "^", "D"), strict=False))
+    colours = {s.controller: f"C{i}" for i, s in enumerate(result.standings)}
+    for controller, colour in colours.items():
+        points = [(st.nerr, max(st.chatter_rel, 1e-12), sensing)
+                  for sensing, ranked in split.items() for st in ranked
+                  if st.controller == controller and math.isfinite(st.nerr)
+                  and math.isfinite(st.chatter_rel)]  # fmt: skip
+        if len(points) > 1:
+            ax.plot([p[0] for p in points], [p[1] for p in points], color=colour, lw=0.8)
+        for x, y, sensing in points:
+            ax.scatter(x, y, color=colour, marker=markers.get(sensing, "o"))
+        if points:
+            ax.annotate(controller, points[0][:2], fontsize=8)
+    for sensing, marker in markers.items():
+        ax.scatter([], [], color="k", marker=marker, label=f"{sensing} sensing")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("normalised error (geometric mean)")
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.yaxis.set_minor_formatter(NullFormatter())
+    ax.legend(fontsize=8)
+    ax.set_xlabel("normalised error (geometric mean over the sensing's rows)")
     ax.set_ylabel("chattering / effort limit (per sample)")
-    ax.set_title("chattering vs error")
+    ax.set_title("chattering vs error, per sensing")
     fig.tight_layout()
     fig.savefig(out / FIGURES[2], dpi=110)
     return list(FIGURES)
@@ -160,6 +201,7 @@ def markdown(result: BenchmarkResult, discussion: Sequence[str] = (), figures: s
         "| " + " | ".join(HEADERS) + " |", "|" + "---|" * len(HEADERS),
     ]  # fmt: skip
     lines += ["| " + " | ".join(_standing_cells(s)) + " |" for s in result.standings]
+    lines += _sensing_lines(result)
     lines += _matrix_lines("Normalised error by task (geometric mean over arms, friction "
                            "laws, sensings):", result.cells, "nerr", True)  # fmt: skip
     lines += _matrix_lines("Chattering by task, N·m per sample (mean|Δu| in excess of the "
@@ -193,6 +235,13 @@ def html_page(result: BenchmarkResult, discussion: Sequence[str] = ()) -> str:
     body = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in _standing_cells(s))
                    + "</tr>" for s in result.standings)  # fmt: skip
     notes = "".join(f"<li>{html.escape(d)}</li>" for d in discussion)
+    split = standings_by_sensing(result.cells, result.selection.sensing)
+    sensing = "" if len(split) < 2 else "".join(
+        f"<h2>Under {html.escape(name)} sensing alone</h2><table class='sortable'><thead><tr>"
+        + "".join(f"<th>{html.escape(h)}</th>" for h in SENSING_HEADERS) + "</tr></thead><tbody>"
+        + "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in _sensing_cells(s))
+                  + "</tr>" for s in ranked) + "</tbody></table>"
+        for name, ranked in split.items())  # fmt: skip
     figs = "".join(f'<figure><img src="{f}" alt="{f}"></figure>' for f in FIGURES)
     return (
         "<!DOCTYPE html><html><head><meta charset='utf-8'><title>fcc-pin benchmark</title>"
@@ -201,7 +250,7 @@ def html_page(result: BenchmarkResult, discussion: Sequence[str] = ()) -> str:
         "img{max-width:100%}</style></head><body><h1>Friction-compensation benchmark</h1>"
         f"<p>{len(result.outcomes)} evaluation runs. Click a column header to sort.</p>"
         f"<table class='sortable' id='leaderboard'><thead><tr>{head}</tr></thead>"
-        f"<tbody>{body}</tbody></table><h2>Discussion</h2><ul>{notes}</ul>{figs}"
+        f"<tbody>{body}</tbody></table>{sensing}<h2>Discussion</h2><ul>{notes}</ul>{figs}"
         f"<script>{_SORT_JS}</script></body></html>\n"
     )
 

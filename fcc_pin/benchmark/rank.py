@@ -22,7 +22,7 @@ import numpy as np
 
 from fcc_pin.benchmark.score import Score
 
-__all__ = ["Cell", "Standing", "cells", "rank_cells", "standings"]
+__all__ = ["Cell", "Standing", "cells", "rank_cells", "standings", "standings_by_sensing"]
 
 Row = tuple[str, str, str, str]
 
@@ -170,3 +170,10 @@ def standings(ranked: Sequence[Cell], reference: str = "tdc") -> list[Standing]:
             firsts=sum(c.rank <= 1.5 and not math.isnan(c.nerr) for c in mine),
         ))  # fmt: skip
     return sorted(out, key=lambda s: (s.mean_rank, s.controller))
+
+
+def standings_by_sensing(
+    ranked: Sequence[Cell], sensings: Sequence[str], reference: str = "tdc"
+) -> dict[str, list[Standing]]:
+    """:func:`standings` of each sensing preset's rows alone (a row's ranks are its own)."""
+    return {s: standings([c for c in ranked if c.sensing == s], reference) for s in sensings}

@@ -76,3 +76,28 @@ def test_oracle_misses_are_counted_by_arm_task_and_friction(synthetic):
     result = replace(synthetic, cells=cells)
     text = " ".join(discussion(result))
     assert "by arm: paper-2dof 1; by task: hold 1; by friction law: none 1." in text
+
+
+def test_the_standings_of_each_sensing_are_shown_and_discussed(synthetic, tmp_path):
+    from dataclasses import replace
+
+    from fcc_pin.benchmark.rank import cells, rank_cells, standings
+    from fcc_pin.benchmark.suite import BenchmarkResult
+
+    # the synthetic result with FCC 8× worse than its ideal self under realistic sensing
+    scores = [replace(s, nerr=s.nerr * 8) if s.controller == "fcc" and s.sensing == "realistic"
+              else s for s in synthetic.scores]  # fmt: skip
+    ranked = rank_cells(cells(scores))
+    result = BenchmarkResult(synthetic.selection, {}, {}, synthetic.labels, synthetic.outcomes,
+                             scores, ranked, standings(ranked), {"tuning_runs": 0.0})  # fmt: skip
+    text = " ".join(discussion(result))
+    # ideal: fcc 1e-3 < tdc 4e-3 on both rows; realistic: fcc's sine 8e-3·1.05 > tdc's
+    assert "Best model-free controller by sensing: ideal fcc (mean rank 2.00" in text
+    assert "realistic tdc (mean rank 2.00" in text
+    assert ("Tuned FCC beats TDC in 100% of the ideal-sensing rows and in 0% of the "
+            "realistic-sensing rows") in text  # fmt: skip
+    write_leaderboard(result, tmp_path)
+    md = (tmp_path / "leaderboard.md").read_text(encoding="utf-8")
+    assert "Under ideal sensing alone (2 rows):" in md and "Under realistic sensing alone" in md
+    page = (tmp_path / "leaderboard.html").read_text(encoding="utf-8")
+    assert page.count("<table class='sortable'") == 3

@@ -63,3 +63,28 @@ def test_ranks_of_a_row_sum_to_the_triangle_number(values):
         for b in finished:
             if a.nerr < b.nerr:
                 assert a.rank < b.rank
+
+
+def test_each_sensing_ranks_its_own_rows():
+    from fcc_pin.benchmark.rank import standings_by_sensing
+    from fcc_pin.benchmark.score import Score
+
+    def score(controller, task, sensing, nerr):
+        return Score(controller, "ur5", task, "none", sensing, 0, "ok", nerr=nerr, chatter=0.0,
+                     chatter_rel=0.0)  # fmt: skip
+
+    # FCC ahead on both ideal rows, TDC ahead on both realistic ones (the verdict flips)
+    scores = [score("fcc", t, "ideal", 1.0) for t in ("sine", "hold")]
+    scores += [score("tdc", t, "ideal", 2.0) for t in ("sine", "hold")]
+    scores += [score("fcc", t, "realistic", 8.0) for t in ("sine", "hold")]
+    scores += [score("tdc", t, "realistic", 4.0) for t in ("sine", "hold")]
+    ranked = rank_cells(cells(scores))
+    overall = {x.controller: x for x in standings(ranked)}
+    assert overall["fcc"].mean_rank == overall["tdc"].mean_rank == 1.5  # a tie over all
+    split = standings_by_sensing(ranked, ("ideal", "realistic"))
+    assert [x.controller for x in split["ideal"]] == ["fcc", "tdc"]
+    assert [x.controller for x in split["realistic"]] == ["tdc", "fcc"]
+    ideal, real = split["ideal"][0], split["realistic"][1]
+    assert (ideal.mean_rank, ideal.win_rate, ideal.rows) == (1.0, 1.0, 2)
+    assert (real.mean_rank, real.win_rate) == (2.0, 0.0)
+    assert math.isclose(real.nerr, 8.0, rel_tol=1e-12)  # geometric mean of 8 and 8
