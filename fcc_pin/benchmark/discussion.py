@@ -26,12 +26,15 @@ from fcc_pin.runs import Session
 
 __all__ = [
     "HOLD_ETAS",
+    "MISS_CAUSES",
     "HoldPoint",
     "discussion",
     "free_below",
     "hold_sentences",
     "hold_study",
+    "miss_causes",
     "oracle_check",
+    "sensing_sentences",
 ]
 
 HOLD_ETAS: tuple[float, ...] = (2000.0, 1000.0, 500.0, 300.0, 250.0, 200.0, 100.0, 50.0,
@@ -157,6 +160,7 @@ def discussion(result: BenchmarkResult, hold: Sequence[HoldPoint] = ()) -> list[
                     c.items(), key=lambda kv: (-kv[1], kv[0])))
                 for what, c in zip(("arm", "task", "friction law"), counts, strict=True))
                 + ".")  # fmt: skip
+            out += miss_causes(misses)
     real = [c for c in result.cells if c.controller == "ctc-oracle"]
     ideal = {c.row[:3]: c.nerr for c in real if c.sensing == "ideal"}
     ratios = [
@@ -174,6 +178,34 @@ def discussion(result: BenchmarkResult, hold: Sequence[HoldPoint] = ()) -> list[
     if hold:
         out += hold_sentences(hold)
     return out
+
+
+MISS_CAUSES: dict[str, str] = {
+    "hold": "at rest a PD around the exact model stops within a band set by its gains and "
+            "the faded Coulomb term (v_reg), while a TDE law's one-sample estimate of the "
+            "rest torque acts like an integral and drives the error further down",
+    "set-valued": "the oracle's friction law is single-valued at the sensed state: it cannot "
+                  "cancel a Stribeck law's negative slope held over a period, nor LuGre's "
+                  "bristle state, which a TDE law estimates from the last sample",
+    "none": "without friction the oracle is CTC at its zero-order-hold floor, O(L), which a "
+            "tuned high-gain model-free law can undercut",
+    "other": "not one of the known causes above: look at the row's runs in results.jsonl",
+}
+"""Why the oracle loses an ideal-sensing row, by the kind of row (see docs/benchmark.md)."""
+
+
+def miss_causes(misses: Sequence[str]) -> list[str]:
+    """One sentence per kind of oracle miss present: how many, and the known cause."""
+    kinds: dict[str, int] = {}
+    for miss in misses:
+        _arm, task, friction = miss.split(" ")[0].rstrip(":").split("/")[:3]
+        kind = ("hold" if task == "hold" else "set-valued" if friction in ("stribeck", "lugre")
+                else "none" if friction == "none" else "other")  # fmt: skip
+        kinds[kind] = kinds.get(kind, 0) + 1
+    names = {"hold": "On holds", "set-valued": "On Stribeck and LuGre motion",
+             "none": "On frictionless motion", "other": "Elsewhere"}  # fmt: skip
+    return [f"{names[k]} ({kinds[k]} of the misses): {MISS_CAUSES[k]}." for k in MISS_CAUSES
+            if k in kinds]  # fmt: skip
 
 
 def sensing_sentences(result: BenchmarkResult) -> list[str]:

@@ -76,6 +76,22 @@ def test_oracle_misses_are_counted_by_arm_task_and_friction(synthetic):
     result = replace(synthetic, cells=cells)
     text = " ".join(discussion(result))
     assert "by arm: paper-2dof 1; by task: hold 1; by friction law: none 1." in text
+    assert "On holds (1 of the misses): at rest a PD around the exact model" in text
+
+
+def test_each_kind_of_oracle_miss_gets_its_cause():
+    from fcc_pin.benchmark.discussion import miss_causes
+
+    misses = ["ur5/hold/lugre/ideal: tdc 1e-08 < oracle 0.003",
+              "z1/reversal/stribeck/ideal: ntsm 0.003 < oracle 0.01",
+              "ur5/sine/none/ideal: ntsm 3e-06 < oracle 6e-06",
+              "ur5/multisine/none/ideal: ntsm 1e-05 < oracle 2e-05",
+              "kinova/payload/vc-high/ideal: fcc 1e-3 < oracle 2e-3"]  # fmt: skip
+    text = miss_causes(misses)
+    assert [t.split(":")[0] for t in text] == [
+        "On holds (1 of the misses)", "On Stribeck and LuGre motion (1 of the misses)",
+        "On frictionless motion (2 of the misses)", "Elsewhere (1 of the misses)"]  # fmt: skip
+    assert "zero-order-hold floor" in text[2] and "results.jsonl" in text[3]
 
 
 def test_the_standings_of_each_sensing_are_shown_and_discussed(synthetic, tmp_path):
