@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import csv
 import json
-import sys
 import textwrap
 
 import numpy as np
@@ -64,21 +63,13 @@ fcc = fccpin_benchplugins:BenchPD
 
 
 @pytest.fixture(scope="module")
-def plugins(tmp_path_factory):
+def plugins(tmp_path_factory, plugin_distribution):
     root = tmp_path_factory.mktemp("site")
-    (root / "fccpin_benchplugins.py").write_text(SOURCE)
-    info = root / "fccpin_benchplugins-0.1.dist-info"
-    info.mkdir()
-    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: fccpin-benchplugins\n"
-                                   "Version: 0.1\n")  # fmt: skip
-    (info / "entry_points.txt").write_text(ENTRY_POINTS)
-    sys.path.insert(0, str(root))
-    with pytest.warns(FccPinWarning, match="collides with the built-in controller 'fcc'"):
-        reload_plugins()
-    yield root
-    sys.path.remove(str(root))
-    sys.modules.pop("fccpin_benchplugins", None)
-    reload_plugins()
+    with plugin_distribution(root, "fccpin-benchplugins", {"fccpin_benchplugins": SOURCE},
+                             ENTRY_POINTS):  # fmt: skip
+        with pytest.warns(FccPinWarning, match="collides with the built-in controller 'fcc'"):
+            reload_plugins()
+        yield root
 
 
 def test_plugins_join_the_default_suite_and_a_collision_is_refused(plugins):

@@ -8,7 +8,6 @@ The module sources and entry points are read from the page's code blocks, writte
 from __future__ import annotations
 
 import re
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -29,30 +28,19 @@ def _block(text: str, caption: str, lang: str) -> str:
 
 
 @pytest.fixture(scope="module")
-def examples(tmp_path_factory):
+def examples(tmp_path_factory, plugin_distribution):
     text = PAGE.read_text(encoding="utf-8")
-    root = tmp_path_factory.mktemp("site")
-    for module in ("fcc_pd_ff", "fcc_pypid"):
-        (root / f"{module}.py").write_text(_block(text, f"`{module}.py`:", "python"))
+    modules = {m: _block(text, f"`{m}.py`:", "python") for m in ("fcc_pd_ff", "fcc_pypid")}
     # the entry points exactly as the two pyproject.toml blocks declare them
     entries = re.findall(r'^\[project\.entry-points\."fcc_pin\.controllers"\]\n(.+?)$', text,
                          re.M)  # fmt: skip
     assert len(entries) == 3  # the page's opening snippet and the two packages
-    info = root / "fcc_plugin_examples-0.1.dist-info"
-    info.mkdir()
-    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: fcc-plugin-examples\n"
-                                   "Version: 0.1\n")  # fmt: skip
     # TOML's `name = "module:Class"` is entry_points.txt's `name = module:Class`
-    (info / "entry_points.txt").write_text(
-        "[fcc_pin.controllers]\n" + "\n".join(e.replace('"', "") for e in entries[1:]) + "\n"
-    )
-    sys.path.insert(0, str(root))
-    reload_plugins()
-    yield root
-    sys.path.remove(str(root))
-    for module in ("fcc_pd_ff", "fcc_pypid"):
-        sys.modules.pop(module, None)
-    reload_plugins()
+    points = "[fcc_pin.controllers]\n" + "\n".join(e.replace('"', "") for e in entries[1:]) + "\n"
+    root = tmp_path_factory.mktemp("site")
+    with plugin_distribution(root, "fcc-plugin-examples", modules, points):
+        reload_plugins()
+        yield root
 
 
 def test_both_examples_register(examples):

@@ -118,22 +118,14 @@ BASE = RunConfig().with_(sim__duration=0.3, plant__friction__fc=5.0, plant__fric
 
 
 @pytest.fixture(scope="module")
-def plugin_path(tmp_path_factory):
+def plugin_path(tmp_path_factory, plugin_distribution):
     """A directory holding the plugin module and its distribution's metadata, on sys.path."""
     root = tmp_path_factory.mktemp("site")
-    (root / "fccpin_testplugins.py").write_text(PLUGIN_SOURCE)
-    info = root / "fccpin_testplugins-1.0.dist-info"
-    info.mkdir()
-    metadata = "Metadata-Version: 2.1\nName: fccpin-testplugins\nVersion: 1.0\n"
-    (info / "METADATA").write_text(metadata)
-    (info / "entry_points.txt").write_text(ENTRY_POINTS)
-    sys.path.insert(0, str(root))
-    with pytest.warns(FccPinWarning, match="collides with the built-in controller 'tdc'"):
-        reload_plugins()
-    yield root
-    sys.path.remove(str(root))
-    sys.modules.pop("fccpin_testplugins", None)
-    reload_plugins()
+    with plugin_distribution(root, "fccpin-testplugins", {"fccpin_testplugins": PLUGIN_SOURCE},
+                             ENTRY_POINTS):  # fmt: skip
+        with pytest.warns(FccPinWarning, match="collides with the built-in controller 'tdc'"):
+            reload_plugins()
+        yield root
 
 
 def test_registry_lists_plugins_after_builtins(plugin_path):
