@@ -17,7 +17,7 @@ from __future__ import annotations
 import json
 import time
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -36,7 +36,7 @@ from fcc_pin.benchmark.tune import (
 )
 from fcc_pin.config import RunConfig
 from fcc_pin.errors import FccPinWarning
-from fcc_pin.model.robot import load_robot
+from fcc_pin.model.robot import Robot, load_robot
 from fcc_pin.progress import pending
 from fcc_pin.runs import RunOutcome, Session, config_hash
 from fcc_pin.runs.estimate import announce_runs
@@ -74,13 +74,22 @@ class BenchmarkResult:
     timings: dict[str, float] = field(default_factory=dict)
 
 
+Planned = tuple[list[dict[str, Any]], list[RunConfig]]
+"""The labels and typed configs of a benchmark's evaluation runs."""
+
+
 def evaluation_configs(
-    selection: Selection, params: dict[tuple[str, str], dict[str, dict[str, float]]]
-) -> tuple[list[dict[str, Any]], list[RunConfig]]:
-    """The labels and typed configs of every evaluation run of ``selection``."""
+    selection: Selection,
+    params: dict[tuple[str, str], dict[str, dict[str, float]]],
+    robots: Mapping[str, Robot] | None = None,
+) -> Planned:
+    """The labels and typed configs of every evaluation run of ``selection``.
+
+    ``robots``: the selection's arms already loaded, by name (else loaded here).
+    """
     base = RunConfig()
-    robots = {a: load_robot(a) for a in selection.arms}
-    arm_mbar = ArmMbar()
+    robots = robots if robots is not None else {a: load_robot(a) for a in selection.arms}
+    arm_mbar = ArmMbar({base.with_(**ARMS[a]).robot: robots[a] for a in selection.arms})
     labels, configs = [], []
     for arm, task, friction, sensing, seed in selection.rows():
         task_cfg = task_changes(task, arm, robots[arm], selection.quick)
@@ -162,24 +171,32 @@ def run_resumable(
     return [stored[k] for k in keys]
 
 
-def priced_configs(selection: Selection, session: Session, cache: Path | None) -> list[RunConfig]:
+def priced_configs(
+    selection: Selection,
+    session: Session,
+    cache: Path | None,
+    planned: Planned | None = None,
+    robots: Mapping[str, Robot] | None = None,
+) -> list[RunConfig]:
     """The runs the benchmark of ``selection`` will make, for its estimate.
 
     The tuning's runs (none when cached) and the evaluation's: with every tuning cached
-    the exact configs less those already in the run store, else every evaluation run at
-    the rows' defaults (a run's cost does not depend on the tuned values).
+    the exact configs (``planned``, or built here) less those already in the run store,
+    else every evaluation run at the rows' defaults (a run's cost does not depend on the
+    tuned values).
     """
     arms = {a: ARMS[a] for a in selection.arms}
     rows, sensing = selection.controllers, selection.sensing
     tuning = priced_tuning_configs(arms, sensing, rows, selection.budget,
                                    quick=selection.quick, cache=cache)  # fmt: skip
-    known = cached_params(arms, sensing, rows, selection.budget, selection.quick, cache)
-    if known is None:
-        defaults, _ = tune_suite(arms, sensing, rows, 0, session)
-        return tuning + evaluation_configs(selection, defaults)[1]
+    if planned is None:
+        known = cached_params(arms, sensing, rows, selection.budget, selection.quick, cache)
+        if known is None:
+            defaults, _ = tune_suite(arms, sensing, rows, 0, session)
+            return tuning + evaluation_configs(selection, defaults, robots)[1]
+        planned = evaluation_configs(selection, known, robots)
     stored = stored_keys(cache)
-    evaluation = evaluation_configs(selection, known)[1]
-    return tuning + [c for c in evaluation if config_hash(c) not in stored]
+    return tuning + [c for c in planned[1] if config_hash(c) not in stored]
 
 
 def run_benchmark(
@@ -219,13 +236,19 @@ def run_benchmark(
     started = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FccPinWarning)  # reference fits are expected
+        robots = {a: load_robot(a) for a in selection.arms}
+        known = cached_params(arms, selection.sensing, selection.controllers,
+                              selection.budget, selection.quick, cache)  # fmt: skip
+        planned = None if known is None else evaluation_configs(selection, known, robots)
         if pending():  # the command's one estimate line: tuning and evaluation runs
-            announce_runs("benchmark", priced_configs(selection, session, cache), session)
+            announce_runs("benchmark", priced_configs(selection, session, cache, planned,
+                                                      robots), session)  # fmt: skip
         params, tuning = tune_suite(arms, selection.sensing, selection.controllers,
                                     selection.budget, session, quick=selection.quick,
                                     cache=cache, progress=tune_progress)  # fmt: skip
         tuned_at = time.perf_counter()
-        labels, configs = evaluation_configs(selection, params)
+        labels, configs = (planned if planned is not None
+                           else evaluation_configs(selection, params, robots))  # fmt: skip
 
         def eval_progress(done: int, total: int) -> None:
             if progress is not None:
@@ -233,7 +256,6 @@ def run_benchmark(
 
         outcomes = run_resumable(session, configs, cache, eval_progress)
         evaluated = time.perf_counter()
-        robots = {a: load_robot(a) for a in selection.arms}
         ideal_cache: dict[str, Any] = {}
         scores = [score_run(o, lab, robots[lab["arm"]], ideal_cache)
                   for o, lab in zip(outcomes, labels, strict=True)]  # fmt: skip

@@ -46,7 +46,7 @@ from typing import Any
 import numpy as np
 
 from fcc_pin.benchmark.axes import VARIANTS, friction_changes
-from fcc_pin.config import RunConfig, config_from_dict, config_to_dict
+from fcc_pin.config import RobotConfig, RunConfig, config_from_dict
 from fcc_pin.experiments.tuning.bounds import CLIP_FRACTION, CaseReference, sensing_noise
 from fcc_pin.experiments.tuning.protocol import (
     CHATTER_FACTOR,
@@ -105,29 +105,26 @@ class ArmMbar:
     is resolved per reference and remembered by this object (one per tuning or suite).
     """
 
-    def __init__(self) -> None:
-        self._auto: dict[str, tuple[float, ...]] = {}
-        self._robots: dict[str, Robot] = {}
+    def __init__(self, robots: Mapping[RobotConfig, Robot] | None = None) -> None:
+        """``robots``: robots already loaded, by their config section (others are loaded)."""
+        self._auto: dict[tuple[Any, ...], tuple[float, ...]] = {}
+        self._robots: dict[RobotConfig, Robot] = dict(robots or {})
 
     def auto(self, config: RunConfig) -> tuple[float, ...]:
         """The arm's own per-joint M̄ (kg·m²) along ``config``'s reference."""
         import warnings
 
-        doc = config_to_dict(config)
-        key = json.dumps([doc["robot"], doc["trajectory"], doc["sim"]["duration"],
-                          doc["plant"]["friction"]], sort_keys=True, default=str)  # fmt: skip
+        key = (config.robot, config.trajectory, config.sim.duration, config.plant.friction)
         if key not in self._auto:
-            robot_key = json.dumps(doc["robot"], sort_keys=True, default=str)
-            if robot_key not in self._robots:
-                self._robots[robot_key] = load_robot_from_config(config.robot)
+            if config.robot not in self._robots:
+                self._robots[config.robot] = load_robot_from_config(config.robot)
+            robot = self._robots[config.robot]
             with warnings.catch_warnings():  # the run itself reports a fitted reference
                 warnings.simplefilter("ignore")
                 explicit, _ = resolve(config.with_(controller__name=REFERENCE,
-                                                   controller__mbar="auto"),
-                                      self._robots[robot_key])  # fmt: skip
+                                                   controller__mbar="auto"), robot)  # fmt: skip
             mbar = explicit.controller.mbar  # type: ignore[attr-defined]
-            n = self._robots[robot_key].n_joints
-            self._auto[key] = tuple(float(m) for m in np.broadcast_to(mbar, (n,)))
+            self._auto[key] = tuple(float(m) for m in np.broadcast_to(mbar, (robot.n_joints,)))
         return self._auto[key]
 
     def configure(self, config: RunConfig, params: Mapping[str, float]) -> RunConfig:

@@ -112,9 +112,8 @@ class Oracle(Controller):
         self.friction: FrictionLaw = friction
         self.mode, self.v_reg = config.friction_at, float(config.v_reg)
         self._acc = np.zeros(n_joints)
-        self._unloaded = (self.model, self.data)
-        self._loaded: tuple[pin.Model, pin.Data] | None = None
-        self._payload_step = -1
+        self._unloaded = self._loaded = (self.model, self.data)
+        self._payload_step = -1  # the period it is attached in; -1: never
         if payload is not None and config.payload == "known" and payload.mass > 0.0:
             loaded = self.model.copy()
             last = loaded.njoints - 1
@@ -132,7 +131,7 @@ class Oracle(Controller):
 
     def compute(self, row: int, obs: np.ndarray, out: np.ndarray) -> None:
         """Write u_k = RNEA(q, q̇, a) + F̂(q, q̇ + ½L·a) (N·m) into ``out`` (module doc)."""
-        if self._periods == self._payload_step and self._loaded is not None:
+        if self._periods == self._payload_step:
             self.model, self.data = self._loaded
         self._periods += 1
         _ctc_acceleration(obs, self.kd, self.kp, self._acc)
